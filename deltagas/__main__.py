@@ -1,0 +1,7 @@
+"""``python -m deltagas`` is the ``deltagas`` command."""
+
+import sys
+
+from .cli import main
+
+sys.exit(main())

@@ -1,0 +1,141 @@
+"""The ``deltagas`` command line.
+
+Subcommands: ``reproduce``, ``steady``, ``coefficients``, ``verify-seed``.  Bad input exits with status 2 and
+a one-line message naming the parameter; ``--json`` prints machine-readable output.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+
+from . import config
+from ._version import __version__
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (exit status 2)."""
+
+    def error(self, message):  # pragma: no cover - exercised through main()
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+class UsageError(Exception):
+    """Raised for bad input; main() prints it on one line and exits with status 2."""
+
+
+def _add_common(p, formulas=True, dim=True):
+    if dim:
+        p.add_argument("--dim", type=int, default=2, help="dimension d (2 or 3; default 2)")
+    if formulas:
+        p.add_argument("--formulas", default=config.DEFAULT_FORMULAS, choices=config.FORMULA_SETS,
+                       help="closed forms: verified (default) or exactly as printed in the seed")
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+
+
+def _print(result, as_json):
+    if as_json:
+        print(json.dumps(result.as_dict(), indent=2))
+    else:
+        print(result.table())
+
+
+def cmd_reproduce(args):
+    from .figures import reproduce
+
+    res = reproduce(args.out, dim=args.dim, formats=tuple(args.formats.split(",")), progress=not args.quiet)
+    if args.json:
+        print(res.to_json())
+    else:
+        print(f"wrote {len(res.files)} files to {res.out_dir} in {res.wall_s:.1f} s")
+        if res.differing_figures:
+            print("printed and verified closed forms differ in: " + ", ".join(res.differing_figures))
+
+
+def cmd_steady(args):
+    from .steady import steady_state
+
+    _print(steady_state(args.alpha, args.dim, args.method, args.formulas), args.json)
+
+
+def cmd_coefficients(args):
+    from .transport import coefficients
+
+    _print(coefficients(args.alpha, args.delta_star, args.dim, args.formulas, args.method,
+                        args.delta_star_max), args.json)
+
+
+def cmd_verify_seed(args):
+    from .verify import verify_seed
+
+    kw = {"method": args.method, "dims": tuple(args.dims)}
+    if args.samples is not None:
+        kw["samples"] = args.samples
+    if args.seed is not None:
+        kw["seed"] = args.seed
+    report = verify_seed(**kw)
+    if args.json:
+        print(json.dumps(report.as_dict(), indent=2))
+    else:
+        print(report.table())
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="deltagas", description="Kinetic theory of the Delta-model of a confined granular gas.")
+    p.add_argument("--version", action="version", version=f"deltagas {__version__}")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    r = sub.add_parser("reproduce", help="regenerate Figs. 1-9 of the seed, their data and a summary table")
+    r.add_argument("--out", default="results", help="output folder (default: results/)")
+    r.add_argument("--dim", type=int, default=2, help="dimension d (default 2, as in the seed)")
+    r.add_argument("--formats", default="png,pdf", help="comma-separated figure formats (default png,pdf)")
+    r.add_argument("--quiet", action="store_true", help="no progress bar")
+    r.add_argument("--json", action="store_true", help="print the list of files as JSON")
+    r.set_defaults(func=cmd_reproduce)
+
+    s = sub.add_parser("steady", help="coefficients of the homogeneous steady state")
+    s.add_argument("--alpha", type=float, required=True, help="restitution coefficient, 0 < alpha <= 1")
+    s.add_argument("--method", default="closed", choices=("closed", "normal"),
+                   help="a2 from (4.5) (closed, the seed's Sec. 4) or from the normal solution")
+    _add_common(s)
+    s.set_defaults(func=cmd_steady)
+
+    c = sub.add_parser("coefficients", help="normal-solution coefficients at one Delta*")
+    c.add_argument("--alpha", type=float, required=True, help="restitution coefficient, 0 < alpha <= 1")
+    c.add_argument("--delta-star", type=float, required=True, help="reduced speed Delta* = Delta/v0 >= 0")
+    c.add_argument("--method", default="robust", choices=("robust", "paper"),
+                   help="identification of the normal solution (default robust)")
+    c.add_argument("--delta-star-max", type=float, default=None,
+                   help=f"upper end of the Delta* range (default {config.DELTA_STAR_MAX:g})")
+    _add_common(c)
+    c.set_defaults(func=cmd_coefficients)
+
+    v = sub.add_parser("verify-seed", help="check the printed collision integrals against an independent evaluation")
+    v.add_argument("--method", default="quadrature", choices=("quadrature", "montecarlo", "both"))
+    v.add_argument("--samples", type=int, default=None, help="Monte Carlo samples per integral")
+    v.add_argument("--seed", type=int, default=None, help="Monte Carlo seed")
+    v.add_argument("--dims", type=int, nargs="+", default=[2, 3], help="dimensions (default 2 3)")
+    v.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    v.set_defaults(func=cmd_verify_seed)
+    return p
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        args.func(args)
+    except (ValueError, UsageError) as exc:
+        msg = str(exc).splitlines()[0] if str(exc) else exc.__class__.__name__
+        print(f"deltagas: error: {msg}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:  # pragma: no cover
+        print("deltagas: interrupted", file=sys.stderr)
+        return 130
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,66 @@
+"""Atomic output: results are written to a temporary file in the target folder and renamed into place,
+so that an interrupted run never leaves a truncated file; every record carries its parameters and the
+package version."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import platform
+import tempfile
+import time
+from contextlib import contextmanager
+from pathlib import Path
+
+from ._results import jsonable
+from ._version import __version__
+
+
+@contextmanager
+def atomic_path(path, suffix: str | None = None):
+    """Yield a temporary path next to ``path``; on success it is renamed onto ``path`` (atomic on POSIX)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=suffix or path.suffix)
+    os.close(fd)
+    try:
+        yield Path(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def atomic_write_text(path, text: str) -> Path:
+    with atomic_path(path) as tmp:
+        tmp.write_text(text)
+    return Path(path)
+
+
+def write_json(path, obj) -> Path:
+    return atomic_write_text(path, json.dumps(jsonable(obj), indent=2) + "\n")
+
+
+def write_csv(path, header, rows) -> Path:
+    buf = io.StringIO()
+    w = csv.writer(buf)
+    w.writerow(header)
+    for r in rows:
+        w.writerow([f"{v:.12g}" if isinstance(v, float) else v for v in r])
+    return atomic_write_text(path, buf.getvalue())
+
+
+def run_record(command: str, parameters: dict, **extra) -> dict:
+    """Provenance of a run: command, parameters, package version, platform, time."""
+    return {
+        "command": command,
+        "parameters": jsonable(parameters),
+        "version": __version__,
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+        "time": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+        **jsonable(extra),
+    }
