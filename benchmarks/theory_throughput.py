@@ -16,7 +16,6 @@ import sys
 import tempfile
 import time
 
-import numpy as np
 from scipy.integrate import solve_ivp
 
 
@@ -24,9 +23,8 @@ def baseline_cooling_branch(alpha, dim=2, formulas="verified"):
     """a2 and eta on the cooling branch with Radau (rtol 1e-10), a2 interpolated into the eta equation."""
     from deltagas.frequencies import _nu_eta_bar, eta_source
     from deltagas.sonine import _zeta0_bar, a2_ode_coefficients, a2_quasi_steady
-
-    x_c = None
-    from deltagas.transport import hydrodynamic_a2, steady_delta_star
+    from deltagas.steady import steady_delta_star
+    from deltagas.transport import hydrodynamic_a2
 
     x_st = steady_delta_star(alpha, dim, hydrodynamic_a2(alpha, dim, 10.0))
     s0, s1 = math.log(1e-7), math.log(0.999 * x_st)
@@ -46,7 +44,6 @@ def baseline_cooling_branch(alpha, dim=2, formulas="verified"):
         return [2 * (c - (_nu_eta_bar(alpha, x, a2, dim) - z / 2) * y[0]) / z]
 
     eta = solve_ivp(f_eta, (s0, s1), [1.0], method="Radau", rtol=1e-10, atol=1e-13, dense_output=True).sol
-    del x_c
     return a2s, eta
 
 

@@ -22,10 +22,6 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-class UsageError(Exception):
-    """Raised for bad input; main() prints it on one line and exits with status 2."""
-
-
 def _add_common(p, formulas=True, dim=True):
     if dim:
         p.add_argument("--dim", type=int, default=2, help="dimension d (2 or 3; default 2)")
@@ -127,7 +123,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     try:
         args.func(args)
-    except (ValueError, UsageError) as exc:
+    except ValueError as exc:
         msg = str(exc).splitlines()[0] if str(exc) else exc.__class__.__name__
         print(f"deltagas: error: {msg}", file=sys.stderr)
         return 2

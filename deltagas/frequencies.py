@@ -48,30 +48,28 @@ def kappa_source(dim: int) -> float:
     return eta_source(dim) * (dim - 1) / dim
 
 
-def eta0(temperature, mass=1.0, sigma=1.0, dim: int = 2):
-    """Elastic Boltzmann shear viscosity (first Sonine), (2.32):
-    eta0 = (2+d)/8 Gamma(d/2) pi^(-(d-1)/2) (m T)^(1/2) sigma^(-(d-1))."""
+def _reference_args(temperature, mass, sigma, dim):
     dim = check_dim(dim)
     mass = check_positive(mass, "mass")
     sigma = check_positive(sigma, "sigma")
     t = np.asarray(temperature, dtype=float)
-    if np.any(t <= 0):
-        raise ValueError("temperature must be > 0")
+    if np.any(t <= 0) or not np.all(np.isfinite(t)):
+        raise ValueError("temperature must be finite and > 0")
+    return t, mass, sigma, dim
+
+
+def eta0(temperature, mass=1.0, sigma=1.0, dim: int = 2):
+    """Elastic Boltzmann shear viscosity (first Sonine), (2.32):
+    eta0 = (2+d)/8 Gamma(d/2) pi^(-(d-1)/2) (m T)^(1/2) sigma^(-(d-1))."""
+    t, mass, sigma, dim = _reference_args(temperature, mass, sigma, dim)
     return (2 + dim) / 8.0 / _pref(dim) * np.sqrt(mass * t) * sigma ** (-(dim - 1))  # (2.32)
 
 
 def kappa0(temperature, mass=1.0, sigma=1.0, dim: int = 2):
     """Elastic Boltzmann thermal conductivity (first Sonine, k_B = 1), (2.33):
     kappa0 = d (d+2)^2 / (16 (d-1)) Gamma(d/2) pi^(-(d-1)/2) (T/m)^(1/2) sigma^(-(d-1))."""
-    dim = check_dim(dim)
-    mass = check_positive(mass, "mass")
-    sigma = check_positive(sigma, "sigma")
-    t = np.asarray(temperature, dtype=float)
-    if np.any(t <= 0):
-        raise ValueError("temperature must be > 0")
-    return (
-        dim * (dim + 2) ** 2 / (16.0 * (dim - 1)) / _pref(dim) * np.sqrt(t / mass) * sigma ** (-(dim - 1))
-    )  # (2.33)
+    t, mass, sigma, dim = _reference_args(temperature, mass, sigma, dim)
+    return dim * (dim + 2) ** 2 / (16.0 * (dim - 1)) / _pref(dim) * np.sqrt(t / mass) * sigma ** (-(dim - 1))  # (2.33)
 
 
 # ----------------------------------------------------------------------------------- frequencies

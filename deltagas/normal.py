@@ -272,7 +272,7 @@ class GridFunction:
 
 
 def _bridge(s_c, h, y_c, yl, yr):
-    """Quadratic through (s_c - h, yl), (s_c, y_c), (s_c + h, yr): values and slopes at 5 points."""
+    """Quadratic through (s_c - h, yl), (s_c, y_c), (s_c + h, yr): points, values and slopes inside."""
     b = (yr - yl) / (2 * h)
     c = (yr + yl - 2 * y_c) / (2 * h * h)
     t = np.array([-0.5, 0.0, 0.5]) * h
@@ -352,9 +352,9 @@ def _weak_branch(ode: SingularLinearODE, grid: Array, top_is_end: bool, pert: fl
     if iu > il + 1:
         yu, _ = march(ode, grid[il:iu], float(y[il]))
         y[il:iu] = yu
-    if iu < grid.size:
-        y_top, _ = march(ode, grid[::-1][: grid.size - iu], float(ode.slow_manifold(np.asarray(x[-1])))
-                         if math.isfinite(float(ode.slow_manifold(np.asarray(x[-1])))) else 0.0)
+    if iu < grid.size:  # lambda > 0 again near the top: the seed's start there, integrated down
+        y_end = float(ode.slow_manifold(np.asarray(x[-1])))
+        y_top, _ = march(ode, grid[::-1][: grid.size - iu], y_end if math.isfinite(y_end) else 0.0)
         y[iu:] = y_top[::-1]
     floor = pert * np.maximum(1.0, np.abs(y[il:]))
     unc[il:] = np.maximum(unc[il:], floor)

@@ -99,15 +99,24 @@ def closed_forms(alpha, delta_star, a2, a2_slope, dim, formulas):
     }
 
 
-def _closed_delta_star(alpha, dim):
-    """Zero of zeta0_bar(x, a2_(4.5)(x)); it lies near the zero of A0."""
-    f = lambda x: _zeta0_bar(alpha, x, _a2_quasi_steady(alpha, x, dim), dim)
+def steady_delta_star(alpha: float, dim: int, a2=None) -> float:
+    """Steady Delta*: the zero of zeta0_bar(Delta*, a2(Delta*)) (4.1), 0 for alpha = 1.
+
+    ``a2`` is a callable of Delta* (default: the near-steady form (4.5)); the zero lies near the zero of A0
+    (reading R5 of docs/seed-readings.md), where the bracket starts.
+    """
+    if alpha == 1.0:
+        return 0.0
+    if a2 is None:
+        a2 = lambda x: _a2_quasi_steady(alpha, x, dim)
+    f = lambda x: float(_zeta0_bar(alpha, x, a2(x), dim))
     xc = brentq(lambda x: A0(alpha, x, dim), 0.0, 10.0)
-    lo, hi = 0.5 * xc, 1.5 * xc
+    x_hi = getattr(a2, "x_max", math.inf)
+    lo, hi = 0.5 * xc, min(1.5 * xc, x_hi)
     for _ in range(60):
         if f(lo) > 0 > f(hi):
             break
-        lo, hi = 0.5 * lo, 1.5 * hi
+        lo, hi = 0.5 * lo, min(1.5 * hi, x_hi)
     return brentq(f, lo, hi, xtol=1e-16, rtol=1e-15)
 
 
@@ -141,12 +150,12 @@ def steady_state(alpha, dim: int = 2, method: str = "closed", formulas: str | No
 
             slope = float(hydrodynamic_a2(alpha, dim, config.DELTA_STAR_MAX).derivative(1e-6))
     elif method == "closed":
-        x = _closed_delta_star(alpha, dim)
+        x = steady_delta_star(alpha, dim)
         a2 = float(_a2_quasi_steady(alpha, x, dim))
         slope = float(complex_step(lambda t: _a2_quasi_steady(alpha, t, dim), x))
     else:
         from . import config
-        from .transport import hydrodynamic_a2, steady_delta_star
+        from .transport import hydrodynamic_a2
 
         a2f = hydrodynamic_a2(alpha, dim, config.DELTA_STAR_MAX)
         x = steady_delta_star(alpha, dim, a2f)

@@ -47,6 +47,7 @@ from .frequencies import (
     kappa_source,
 )
 from .normal import GridFunction, SingularLinearODE, common_part, solve_normal, trajectory
+from .steady import steady_delta_star
 from .sonine import (
     _a2_quasi_steady,
     _zeta0_bar,
@@ -247,20 +248,6 @@ def hydrodynamic_a2(alpha: float, dim: int, x_max: float) -> GridFunction:
     return solve_normal(a2_equation(alpha, dim), x_max)
 
 
-def steady_delta_star(alpha: float, dim: int, a2) -> float:
-    """Zero of zeta0_bar(Delta*, a2(Delta*)) (4.1) for a callable a2; 0 for alpha = 1."""
-    if alpha == 1.0:
-        return 0.0
-    from scipy.optimize import brentq
-
-    from .sonine import A0
-
-    f = lambda x: float(_zeta0_bar(alpha, x, a2(x), dim))
-    xc = brentq(lambda x: A0(alpha, x, dim), 0.0, 10.0)
-    lo, hi = 0.5 * xc, min(1.5 * xc, a2.x_max)
-    return brentq(f, lo, hi, xtol=1e-16, rtol=1e-15)
-
-
 def _robust(alpha, dim, formulas, x_max):
     a2 = hydrodynamic_a2(alpha, dim, x_max)
     bg = _Background(alpha, dim, formulas, a2, a2.derivative_s)
@@ -317,7 +304,7 @@ def _paper(alpha, dim, formulas, x_max):
     vals = config.PAPER_INITIAL_VALUES
     a2_eq = a2_equation(alpha, dim)
     # the robust solution is used only to know the singular points and their common node values
-    ref = _robust(alpha, dim, formulas, x_max)
+    ref = _cached(alpha, dim, formulas, "robust", x_max)
     x_c = ref.a2.nodes[0].delta_star if ref.a2.nodes else 0.0
     x_st = ref.delta_star_st
     first = min(x_c, x_st) if x_c and x_st else max(x_c, x_st)

@@ -6,7 +6,7 @@ import pytest
 from deltagas import DeltaModel, coefficients, dimensional, eta0, kappa0, normal_solutions
 from deltagas import config, transport
 from deltagas.sonine import _zeta0_bar, _zeta0_bar_da2, _zeta0_bar_dlnx
-from deltagas.transport import coefficient_trajectory, hydrodynamic_a2, steady_delta_star
+from deltagas.transport import coefficient_trajectory, hydrodynamic_a2
 
 from naive import brey_cubero_hcs
 
