@@ -1,7 +1,8 @@
 """The ``deltagas`` command line.
 
-Subcommands: ``reproduce``, ``steady``, ``coefficients``, ``verify-seed``.  Bad input exits with status 2 and
-a one-line message naming the parameter; ``--json`` prints machine-readable output.
+Subcommands: ``reproduce``, ``steady``, ``coefficients``, ``verify-seed``, plus those registered by the
+modules in :data:`PLUGIN_MODULES`.  Bad input exits with status 2 and a one-line message naming the
+parameter; ``--json`` prints machine-readable output.
 """
 
 from __future__ import annotations
@@ -13,6 +14,10 @@ import time
 
 from . import config
 from ._version import __version__
+
+
+#: Modules that contribute subcommands through a ``register(subparsers)`` function, if present.
+PLUGIN_MODULES = ("deltagas.dsmc.cli", "deltagas.md.cli", "deltagas.hydro.cli", "deltagas.campaigns.cli")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -115,6 +120,14 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--dims", type=int, nargs="+", default=[2, 3], help="dimensions (default 2 3)")
     v.add_argument("--json", action="store_true", help="print JSON instead of a table")
     v.set_defaults(func=cmd_verify_seed)
+
+    # simulation and workflow subpackages add their own subcommands: module.register(subparsers)
+    import importlib
+    import importlib.util
+
+    for name in PLUGIN_MODULES:
+        if importlib.util.find_spec(name.rsplit(".", 1)[0]) is not None and importlib.util.find_spec(name):
+            importlib.import_module(name).register(sub)
     return p
 
 

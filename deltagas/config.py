@@ -60,3 +60,9 @@ FIGURE2_DELTA_STAR_MAX = 0.3
 FIGURE_ALPHAS = (0.8, 0.9)
 #: Grid of alpha for the steady-state figures (Figs. 6-9).
 STEADY_ALPHA_GRID = 61
+
+# --- DSMC (deltagas.dsmc) ---------------------------------------------------------------------------
+# (tunables of the DSMC solver go here)
+
+# --- event-driven MD (deltagas.md) -----------------------------------------------------------------
+# (tunables of the MD engine go here)
