@@ -1,0 +1,150 @@
+"""Sweeps, the results store and their fault tolerance."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from deltagas.campaigns import Job, Store, SweepSpec, load_sweep, run_sweep
+from deltagas.cli import main
+
+
+def echo_spec(tmp_path, n=6, sleep=0.0, **extra):
+    return SweepSpec("echo", "test.echo", {"sleep": sleep, **extra}, {"x": [0.1 * i for i in range(n)]},
+                     [1, 2], str(tmp_path / "store"))
+
+
+def values(store):
+    return {r["job"]["id"]: r["results"] for r in store.all_records()}
+
+
+def test_job_ids_are_content_addresses():
+    a = Job.make("test.echo", {"x": 1.0, "sleep": 0}, 3)
+    assert a.id == Job.make("test.echo", {"sleep": 0, "x": 1.0}, 3).id
+    assert a.id != Job.make("test.echo", {"x": 1.0, "sleep": 0}, 4).id
+    with pytest.raises(ValueError, match="seed"):
+        Job.make("test.echo", {}, -1)
+
+
+def test_local_pool_sweep_then_restart_skips_finished_jobs(tmp_path):
+    spec = echo_spec(tmp_path)
+    r1 = run_sweep(spec, max_workers=2, progress=False)
+    assert (r1.total, r1.ran, r1.skipped, r1.failed) == (12, 12, 0, 0)
+    store = Store(spec.store_path)
+    first = values(store)
+    mtimes = {p: p.stat().st_mtime_ns for p in store.records.glob("*.json")}
+    r2 = run_sweep(spec, max_workers=2, progress=False)
+    assert (r2.ran, r2.skipped) == (0, 12)
+    assert {p: p.stat().st_mtime_ns for p in store.records.glob("*.json")} == mtimes  # nothing rewritten
+    assert values(store) == first
+    rows = store.table_rows()
+    assert len(rows) == 12 and {"x", "seed", "value", "value_err", "t_wall_s", "version"} <= set(rows[0])
+
+
+def test_truncated_or_edited_record_is_rerun(tmp_path):
+    spec = echo_spec(tmp_path, n=3)
+    run_sweep(spec, max_workers=1, progress=False)
+    store = Store(spec.store_path)
+    recs = sorted(store.records.glob("*.json"))
+    recs[0].write_text(recs[0].read_text()[:40])  # truncated
+    d = json.loads(recs[1].read_text())
+    d["results"]["value"]["mean"] += 1.0  # edited: fails the checksum
+    recs[1].write_text(json.dumps(d))
+    r = run_sweep(spec, max_workers=1, progress=False)
+    assert r.ran == 2 and r.skipped == 4
+    assert len(list((store.records / "corrupt").glob("*.json"))) == 2
+    assert len(store.all_records()) == 6
+
+
+def test_lost_worker_loses_no_job(tmp_path):
+    spec = SweepSpec("crash", "test.crash_once", {"marker": str(tmp_path / "marker")},
+                     {"x": [0.1, 0.2, 0.3, 0.4]}, [5], str(tmp_path / "store"))
+    r = run_sweep(spec, max_workers=2, progress=False)
+    assert r.failed == 0 and r.ran == 4 and r.retried >= 1
+    # identical to the same jobs computed without the crash
+    from deltagas.campaigns.kinds import test_echo
+
+    for rec in Store(spec.store_path).all_records():
+        expect = test_echo({"x": rec["job"]["params"]["x"]}, rec["job"]["seed"])["value"]
+        assert rec["results"]["value"] == expect
+
+
+def test_interrupted_sweep_completes_without_rerunning(tmp_path):
+    spec_file = tmp_path / "sweep.toml"
+    spec_file.write_text(
+        '[sweep]\nname = "slow"\nkind = "test.echo"\nseeds = [0]\nstore = "%s"\n'
+        "[parameters]\nsleep = 0.4\n[grid]\nx = [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7]\n" % (tmp_path / "store")
+    )
+    p = subprocess.Popen([sys.executable, "-m", "deltagas", "sweep", str(spec_file), "--workers", "1", "--quiet"],
+                         start_new_session=True)
+    store = Store(tmp_path / "store")
+    deadline = time.time() + 60
+    while len(list(store.records.glob("*.json"))) < 2 and time.time() < deadline:
+        time.sleep(0.05)
+    os.killpg(p.pid, signal.SIGKILL)
+    p.wait()
+    done_before = {q.name: q.stat().st_mtime_ns for q in store.records.glob("*.json")}
+    assert 2 <= len(done_before) < 8
+    r = run_sweep(load_sweep(spec_file), max_workers=2, progress=False)
+    assert r.skipped == len(done_before) and r.ran == 8 - len(done_before) and r.failed == 0
+    for name, m in done_before.items():
+        assert (store.records / name).stat().st_mtime_ns == m
+
+
+def test_dask_local_cluster_gives_the_local_pool_results(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    spec = echo_spec(tmp_path / "pool", n=4)
+    run_sweep(spec, max_workers=2, progress=False)
+    local = {(r["job"]["params"]["x"], r["job"]["seed"]): r["results"]["value"] for r in Store(spec.store_path).all_records()}
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+        spec2 = echo_spec(tmp_path / "dask", n=4)
+        r = run_sweep(spec2, executor=client, progress=False)
+        assert r.ran == 8 and r.failed == 0
+        remote = {(rec["job"]["params"]["x"], rec["job"]["seed"]): rec["results"]["value"]
+                  for rec in Store(spec2.store_path).all_records()}
+        pids = {rec["results"]["pid"] for rec in Store(spec2.store_path).all_records()}
+    assert remote == local
+    assert os.getpid() not in pids  # ran in the cluster's worker processes
+
+
+def test_dask_worker_killed_mid_sweep(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    spec = SweepSpec("crash", "test.crash_once", {"marker": str(tmp_path / "marker"), "sleep": 0.1},
+                     {"x": [0.1, 0.2, 0.3, 0.4]}, [5], str(tmp_path / "store"))
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+        r = run_sweep(spec, executor=client, progress=False)
+    assert r.failed == 0 and r.ran == 4
+    assert (tmp_path / "marker").exists()
+
+
+def test_sweep_file_errors_name_the_key(tmp_path, capsys):
+    f = tmp_path / "bad.toml"
+    f.write_text('[sweep]\nkind = "test.echo"\nseedz = [1]\n')
+    assert main(["sweep", str(f)]) == 2
+    assert "seedz" in capsys.readouterr().err
+    f.write_text('[sweep]\nkind = "no.such.kind"\n')
+    assert main(["sweep", str(f)]) == 2
+    assert "no.such.kind" in capsys.readouterr().err
+    f.write_text('[sweep]\nkind = "test.echo"\n[grid]\nx = 3\n')
+    assert main(["sweep", str(f)]) == 2
+    assert "grid.x" in capsys.readouterr().err
+    assert main(["sweep", str(tmp_path / "missing.toml")]) == 2
+
+
+def test_sweep_cli_theory_kind(tmp_path, capsys):
+    f = tmp_path / "theory.toml"
+    f.write_text('[sweep]\nname = "t"\nkind = "theory.steady"\nstore = "%s"\n[parameters]\ndim = 2\n'
+                 '[grid]\nalpha = [0.8, 0.9]\n' % (tmp_path / "s"))
+    assert main(["sweep", str(f), "--workers", "1", "--quiet", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["ran"] == 2
+    import csv
+
+    rows = list(csv.DictReader(open(tmp_path / "s" / "table.csv")))
+    assert sorted(float(r["alpha"]) for r in rows) == [0.8, 0.9] and all(float(r["delta_star"]) > 0 for r in rows)
