@@ -62,7 +62,108 @@ FIGURE_ALPHAS = (0.8, 0.9)
 STEADY_ALPHA_GRID = 61
 
 # --- DSMC (deltagas.dsmc) ---------------------------------------------------------------------------
+#: Particles per replica of the homogeneous DSMC when none is given, and the fewest accepted.
+DSMC_N = 100_000
+DSMC_MIN_N = 100
+#: Independent replicas (own random streams, run in parallel, one per thread) when none is given.
+DSMC_REPLICAS = 2
+#: One step of the homogeneous DSMC (the sampling interval), in mean free times at the current
+#: temperature, and the largest accepted.
+DSMC_DTAU = 0.2
+DSMC_MAX_DTAU = 2.0
+#: Candidates drawn and prefetched ahead of processing in the collision kernel (speed only, never results).
+DSMC_BATCH = 64
+#: Kernel work per chunk, in collisions per replica (the unit of progress, interruption and checkpoints).
+DSMC_CHUNK_COLLISIONS = 5_000_000
+#: Seconds between periodic checkpoints of a run given a checkpoint path.
+DSMC_CHECKPOINT_SECONDS = 120.0
+#: Largest state (bytes, both buffers) a run may allocate (the machines have 24 GiB, shared).
+DSMC_MAX_MEMORY = 12 * 2**30
+#: Steady state: equilibration and production, each the larger of a number of mean free times and a
+#: number of theoretical relaxation times of T; blocks per replica for the error bars.
+DSMC_EQUIL_MFT = 30.0
+DSMC_EQUIL_RELAX = 6.0
+DSMC_RUN_MFT = 300.0
+DSMC_RUN_RELAX = 32.0
+DSMC_BLOCKS = 16
+#: Homogeneous hydrodynamics ("relax"): run length and excluded transient, in mean free times.
+DSMC_RELAX_MFT = 150.0
+DSMC_TRANSIENT_MFT = 15.0
+#: Homogeneous cooling state (Delta = 0): run length and transient, in mean free times.
+DSMC_HCS_MFT = 80.0
+DSMC_HCS_TRANSIENT = 30.0
+#: Shear-wave viscosity: time step (mean free times), cell size (mean free paths), particles per cell,
+#: wave amplitude (units of v0), replicas, and the fit window: start after DSMC_SHEAR_SKIP mean free
+#: times, length DSMC_SHEAR_DECAYS theoretical decay times; waves imposed one after the other per replica.
+DSMC_SHEAR_DT = 0.1
+DSMC_SHEAR_CELL = 0.25
+DSMC_SHEAR_PER_CELL = 40
+DSMC_SHEAR_U0 = 0.2
+DSMC_SHEAR_REPLICAS = 32
+DSMC_SHEAR_SKIP = 5.0
+DSMC_SHEAR_KICKS = 4
+DSMC_SHEAR_DECAYS = 1.5
+#: Limits of the inhomogeneous solver: largest time step (mean free times) and cell (mean free paths),
+#: fewest particles per cell.
+DSMC_MAX_DT = 1.0
+DSMC_MAX_CELL = 2.0
+DSMC_MIN_PER_CELL = 5
 # (tunables of the DSMC solver go here)
 
 # --- event-driven MD (deltagas.md) -----------------------------------------------------------------
+#: Smallest cell side of the MD cell lists, in units of sigma (>= 1: the 3^d neighbouring cells then hold
+#: every possible collision partner).
+MD_CELL_MIN = 1.0
+#: Mean number of particles per cell, by dimension: dilute systems get cells larger than MD_CELL_MIN sigma
+#: holding about this many particles (fewer crossings, more pair tests); 0 keeps cells of MD_CELL_MIN sigma.
+MD_CELL_OCCUPANCY = {2: 1.0, 3: 0.0}
+#: Overlap tolerance of the switchable overlap check, relative to sigma^2 (r^2 - sigma^2 >= -tol sigma^2).
+MD_OVERLAP_TOL = 1e-9
+#: Inelastic-collapse guard: MD_COLLAPSE_COUNT collisions of one particle in a row, each within
+#: MD_COLLAPSE_TIME * sigma / v_rms of its previous one, stop the run with InelasticCollapseError.
+MD_COLLAPSE_TIME = 1e-9
+MD_COLLAPSE_COUNT = 100
+#: Every this many events per particle all particles are streamed to the current time and the clock is
+#: reset (bounds round-off growth), and the particles are renumbered in cell order (memory locality).
+MD_RENORM_EVENTS_PER_PARTICLE = 50
+MD_SORT_PARTICLES = True
+#: Elastic collisions per particle that melt the initial lattice.
+MD_MELT_COLLISIONS = 20
+#: Measurement runs: equilibration (collisions per particle), samples, collisions per particle between
+#: samples, blocks of the error analysis.
+MD_EQUIL_COLLISIONS = 100
+MD_SAMPLES = 1000
+MD_SAMPLE_COLLISIONS = 1.0
+MD_BLOCKS = 16
+#: Viscosity from the transverse current: wave numbers k = 2 pi m / L (m in MD_VISC_MODES), run length in
+#: decay times of the slowest mode, samples per decay time of the fastest, and the level of C(k,t)/C(k,0)
+#: that ends the fit window.
+MD_VISC_MODES = (1, 2, 3, 4)
+MD_VISC_DECAYS = 100
+MD_VISC_SAMPLES_PER_DECAY = 20
+MD_VISC_FIT_LEVEL = 0.2
 # (tunables of the MD engine go here)
+
+# ==== hydrodynamics (deltagas.hydro) ===============================================================
+#: Largest identification uncertainty of a transport coefficient (scaled by the term it competes with,
+#: docs/hydro.md) that the closure accepts; it fixes the Delta* (temperature) range of a hydro run.
+HYDRO_CLOSURE_TOLERANCE = 1e-3
+#: What the solver does where the local Delta* leaves that range: "error" (stop, naming the temperature)
+#: or "warn" (warn once, use the continuation of the normal solutions).
+HYDRO_OUT_OF_RANGE = "error"
+#: Fraction of the SSP-RK3 stability limit used when time.dt = "auto" (<= 1; 0.5 keeps MUSCL TVD).
+HYDRO_CFL = 0.5
+#: Slope limiter of the MUSCL reconstruction: "mc", "vanleer", "minmod" or "none".
+HYDRO_LIMITER = "mc"
+#: Interface flux of the Euler part: "hllc" (resolves shear and contact waves) or "rusanov".
+HYDRO_RIEMANN = "hllc"
+#: Halvings of the time step tried when a stage would make n or T non-positive (automatic steps only).
+HYDRO_POSITIVITY_RETRIES = 3
+#: Steps between checkpoints of `deltagas hydro run`.
+HYDRO_CHECKPOINT_EVERY = 1000
+#: k grid of `deltagas modes` (in 1/l, l = 1/(n sigma^(d-1))): from 1e-4 to HYDRO_MODES_K_MAX.
+HYDRO_MODES_K_MAX = 1.0
+HYDRO_MODES_NK = 200
+#: alpha grid of the linear-stability verdict (`deltagas modes --scan`).
+HYDRO_STABILITY_ALPHAS = (0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 0.99, 1.0)
+# ==== end of hydrodynamics =========================================================================

@@ -1,0 +1,639 @@
+"""Compiled kernels of the DSMC solver (numba, ``cache=True``; no allocation inside the hot loops).
+
+The collision process
+---------------------
+The Boltzmann equation (2.1)-(2.2) is solved by its N-particle Kac process: every pair (i, j) of a group
+of ``n`` particles (the whole system, or one spatial cell) collides at rate
+
+    lambda * Theta(-g . s) |g . s| ds ,   g = v_i - v_j ,                        (loss term of (2.2), (2.6))
+
+i.e. at total rate ``lambda * beta_d * sigma^(d-1) |g|`` with ``beta_d`` the hemisphere integral, and the
+collision unit vector ``s`` has density proportional to ``Theta(-g . s) |g . s|`` ("uniform impact
+parameter").  A collision changes the velocities by the Delta-rule (2.7)-(2.8).  ``lambda`` is the pair
+rate per unit cross section and relative speed: ``n_density / (N - 1)`` for the homogeneous system (so
+that each particle collides at the Boltzmann rate ``n sigma_T <g>``) and Bird's ``n_density / <N_cell>``
+in a spatial cell.
+
+The pair process is simulated exactly by thinning a majorant ("no time counter" with an exact bound):
+candidates are proposed at rate ``n (n - 1)/2 * lambda sigma_T g_max`` with ``g_max = 2 s_max``,
+``s_max = max_i |v_i - w|`` (``w`` the group's mean velocity, conserved by the collisions), a candidate
+pair is drawn uniformly and accepted with probability ``|g| / g_max`` (never larger than 1, since
+``|g| <= |v_i - w| + |v_j - w|``).  When a collision produces a particle faster than ``s_max`` the bound is
+raised at once and the number of candidates for the rest of the step recomputed, so the majorant is never
+violated.  Candidate counts are rounded stochastically (unbiased), so a step carries no state.
+
+Random numbers are keyed, never sequential: candidate ``c`` of group ``group`` in step ``step`` uses
+``mix64(hash4(seed, tag, step, group) + k * golden)`` with a counter ``k`` fixed by ``c`` (a SplitMix64
+stream per (seed, tag, step, group); :mod:`deltagas._rng` supplies the key hash).  A run therefore
+depends neither on the thread count, nor on how it is chunked or resumed, nor on the prefetch batch length.
+
+Throughput
+----------
+Each candidate touches two random particles; for N >~ 1e6 that is a cache miss each.  Candidates are
+proposed in batches: the indices of a batch are drawn and the two velocity cache lines prefetched first
+(``llvm.prefetch``), then the candidates are processed strictly in order with the current velocities
+(the batching changes nothing but the memory traffic).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from llvmlite import ir
+from numba import njit, prange, types
+from numba.core import cgutils
+from numba.extending import intrinsic
+
+from .._rng import hash4, mix64, normal_pair
+
+_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
+_S11 = np.uint64(11)
+_INV53 = 1.0 / 9007199254740992.0  # 2**-53
+#: Each candidate owns this many counters of the sigma_hat stream (d = 3 uses rejection in the unit disk:
+#: 2 counters per try; more than 32 tries has probability (1 - pi/4)^32 ~ 1e-21).
+SIGMA_COUNTERS = 64
+
+# stream tags (the second key word of hash4; the replica number is added in units of TAG_STRIDE)
+TAG_INIT = 1
+TAG_PAIRS = 2
+TAG_SIGMA = 3
+TAG_ROUND = 4
+TAG_STRIDE = 16
+
+# columns of the per-step record of the homogeneous kernel
+REC_DT, REC_SUM_V2, REC_SUM_V4, REC_SUM_V6, REC_UX, REC_UY, REC_UZ = 0, 1, 2, 3, 4, 5, 6
+REC_NCAND, REC_NCOLL, REC_SUM_GN, REC_SUM_GN2, REC_NRAISE, REC_SMAX = 7, 8, 9, 10, 11, 12
+N_REC = 13
+# accumulator slots of collide_group
+ACC_NCAND, ACC_NCOLL, ACC_SUM_GN, ACC_SUM_GN2, ACC_NRAISE, ACC_XFER = 0, 1, 2, 3, 4, 5
+N_ACC = 6
+
+
+# ------------------------------------------------------------------------------------ primitives
+@intrinsic
+def _prefetch(typingctx, arr, idx):
+    """Software prefetch (read, high locality) of ``arr[idx]`` of a 1-d array; a hint, never a load."""
+    sig = types.void(arr, idx)
+
+    def codegen(context, builder, signature, args):
+        aryty, _ = signature.args
+        ary = context.make_array(aryty)(context, builder, args[0])
+        ptr = cgutils.get_item_pointer(context, builder, aryty, ary, [args[1]], wraparound=False)
+        i8p = ir.IntType(8).as_pointer()
+        fnty = ir.FunctionType(ir.VoidType(), [i8p, ir.IntType(32), ir.IntType(32), ir.IntType(32)])
+        fn = cgutils.get_or_insert_function(builder.module, fnty, "llvm.prefetch.p0i8")
+        i32 = ir.IntType(32)
+        builder.call(fn, [builder.bitcast(ptr, i8p), ir.Constant(i32, 0), ir.Constant(i32, 3), ir.Constant(i32, 1)])
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+@njit(cache=True, inline="always")
+def stream_uniform(base, k):
+    """Uniform in [0, 1): output ``k`` of the SplitMix64 stream started at ``base`` (53 bits)."""
+    return float(mix64(base + np.uint64(k) * _GOLDEN) >> _S11) * _INV53
+
+
+@njit(cache=True, inline="always")
+def stochastic_round(x, u):
+    """floor(x) or floor(x) + 1 with the probability that makes the mean exactly x (u uniform)."""
+    m = math.floor(x)
+    if u < x - m:
+        m += 1.0
+    return int(m)
+
+
+@njit(cache=True, inline="always")
+def collide_pair(v, i, j, dim, sx, sy, sz, alpha, delta):
+    """Apply the Delta-rule (2.7)-(2.8) to particles i, j of ``v`` (shape (N, dim)) with unit vector s.
+
+    v_i' = v_i - (1 + alpha)/2 (g . s) s + Delta s,  v_j' = v_j + (1 + alpha)/2 (g . s) s - Delta s,
+    g = v_i - v_j.  Returns g . s (pre-collisional; negative for an approaching pair).
+    """
+    gn = (v[i, 0] - v[j, 0]) * sx + (v[i, 1] - v[j, 1]) * sy
+    if dim == 3:
+        gn += (v[i, 2] - v[j, 2]) * sz
+    kick = -0.5 * (1.0 + alpha) * gn + delta  # (2.7)
+    v[i, 0] += kick * sx
+    v[i, 1] += kick * sy
+    v[j, 0] -= kick * sx  # (2.8)
+    v[j, 1] -= kick * sy
+    if dim == 3:
+        v[i, 2] += kick * sz
+        v[j, 2] -= kick * sz
+    return gn
+
+
+@njit(cache=True, inline="always")
+def sample_sigma_hat(gx, gy, gz, g, dim, base, k0):
+    """Unit vector s with density proportional to Theta(-g . s) |g . s| on the sphere (2.2).
+
+    Uniform impact parameter: d = 2, b uniform in (-1, 1), s = -sqrt(1 - b^2) g_hat + b g_perp;
+    d = 3, (b1, b2) uniform in the unit disk (rejection), s = -sqrt(1 - b^2) g_hat + b1 e1 + b2 e2 with
+    (e1, e2) an orthonormal basis of the plane normal to g_hat (Duff et al. 2017).  Uses the counters
+    k0, k0 + 1, ... of the stream ``base``.
+    """
+    ex = gx / g
+    ey = gy / g
+    if dim == 2:
+        b = 2.0 * stream_uniform(base, k0) - 1.0
+        c = math.sqrt(1.0 - b * b)
+        return -c * ex - b * ey, -c * ey + b * ex, 0.0
+    ez = gz / g
+    k = k0
+    b1 = 0.0
+    b2 = 0.0
+    while True:
+        b1 = 2.0 * stream_uniform(base, k) - 1.0
+        b2 = 2.0 * stream_uniform(base, k + 1) - 1.0
+        k += 2
+        if b1 * b1 + b2 * b2 < 1.0:
+            break
+    c = math.sqrt(1.0 - b1 * b1 - b2 * b2)
+    sign = 1.0 if ez >= 0.0 else -1.0
+    a = -1.0 / (sign + ez)
+    bb = ex * ey * a
+    e1x = 1.0 + sign * ex * ex * a
+    e1y = sign * bb
+    e1z = -sign * ex
+    e2x = bb
+    e2y = sign + ey * ey * a
+    e2z = -ey
+    return (-c * ex + b1 * e1x + b2 * e2x, -c * ey + b1 * e1y + b2 * e2y, -c * ez + b1 * e1z + b2 * e2z)
+
+
+@njit(cache=True, inline="always")
+def _speed2(v, i, dim, wx, wy, wz):
+    dx = v[i, 0] - wx
+    dy = v[i, 1] - wy
+    q = dx * dx + dy * dy
+    if dim == 3:
+        dz = v[i, 2] - wz
+        q += dz * dz
+    return q
+
+
+# ------------------------------------------------------------------------- collisions in a group
+@njit(cache=True)
+def collide_group(v, vflat, start, count, dim, wx, wy, wz, smax, pair_rate, dt, alpha, delta,
+                  seed, tag_a, step, group, bi, bj, bu, acc, xr, kwave):
+    """Collisions of the particles ``v[start:start + count]`` during a time ``dt`` (majorant thinning).
+
+    Parameters
+    ----------
+    v : float64 array (N, dim), C-contiguous; ``vflat`` is the same memory, flat (for the prefetch).
+    wx, wy, wz : the group's mean velocity (conserved by the collisions).
+    smax : float
+        An upper bound of |v_i - w| over the group.
+    pair_rate : float
+        lambda * sigma_T: candidates are proposed at rate count (count - 1)/2 * pair_rate * 2 smax.
+    tag_a : int
+        Second key word (stream tag base incl. the replica); tags TAG_PAIRS, TAG_SIGMA, TAG_ROUND are added.
+    bi, bj, bu : work arrays of the batch length (int64, int64, float64).
+    acc : float64 array (N_ACC,), accumulated: candidates, collisions, sum |g.s|, sum (g.s)^2, bound raises,
+        and (if ``kwave`` != 0) the collisional transfer sum dv_y,i (sin(k x_i) - sin(k x_j)) / k, where
+        ``xr`` holds the positions (the y-momentum moved from x_j to x_i by the collision; see
+        :mod:`deltagas.dsmc.inhomogeneous`).
+
+    Returns the final bound s_max.
+    """
+    if count < 2 or dt <= 0.0 or smax <= 0.0:
+        return smax
+    batch = bi.shape[0]
+    base_p = hash4(seed, tag_a + TAG_PAIRS, step, group)
+    base_s = hash4(seed, tag_a + TAG_SIGMA, step, group)
+    base_r = hash4(seed, tag_a + TAG_ROUND, step, group)
+    npair_rate = 0.5 * count * (count - 1) * pair_rate
+    gmax = 2.0 * smax
+    rate = npair_rate * gmax  # candidates per unit time
+    smax2 = smax * smax
+    t_rem = dt
+    c0 = 0
+    nround = 0
+    m_end = c0 + stochastic_round(rate * t_rem, stream_uniform(base_r, nround))
+    nround += 1
+    cm1 = count - 1
+    c = 0
+    while c < m_end:
+        nb = min(batch, m_end - c)
+        # phase A: draw the batch and prefetch its particles
+        for q in range(nb):
+            kk = 3 * (c + q)
+            ii = int(stream_uniform(base_p, kk) * count)
+            if ii >= count:
+                ii = count - 1
+            jj = int(stream_uniform(base_p, kk + 1) * cm1)
+            if jj >= cm1:
+                jj = cm1 - 1
+            if jj >= ii:
+                jj += 1
+            bi[q] = start + ii
+            bj[q] = start + jj
+            bu[q] = stream_uniform(base_p, kk + 2)
+            _prefetch(vflat, (start + ii) * dim)
+            _prefetch(vflat, (start + jj) * dim)
+        # phase B: the candidates in order, with the current velocities
+        restarted = False
+        for q in range(nb):
+            i = bi[q]
+            j = bj[q]
+            gx = v[i, 0] - v[j, 0]
+            gy = v[i, 1] - v[j, 1]
+            gz = 0.0
+            g2 = gx * gx + gy * gy
+            if dim == 3:
+                gz = v[i, 2] - v[j, 2]
+                g2 += gz * gz
+            u = bu[q] * gmax
+            if u * u >= g2:  # reject with probability 1 - |g| / g_max
+                continue
+            g = math.sqrt(g2)
+            sx, sy, sz = sample_sigma_hat(gx, gy, gz, g, dim, base_s, SIGMA_COUNTERS * (c + q))
+            gn = collide_pair(v, i, j, dim, sx, sy, sz, alpha, delta)
+            if kwave != 0.0:
+                dvy = (-0.5 * (1.0 + alpha) * gn + delta) * sy
+                acc[ACC_XFER] += dvy * (math.sin(kwave * xr[i]) - math.sin(kwave * xr[j])) / kwave
+            acc[ACC_NCOLL] += 1.0
+            acc[ACC_SUM_GN] -= gn
+            acc[ACC_SUM_GN2] += gn * gn
+            q1 = _speed2(v, i, dim, wx, wy, wz)
+            q2 = _speed2(v, j, dim, wx, wy, wz)
+            if q1 > smax2 or q2 > smax2:
+                # a new fastest particle: raise the bound, recount the candidates of the remaining time
+                smax2 = max(q1, q2)
+                smax = math.sqrt(smax2) * (1.0 + 1e-12)
+                smax2 = smax * smax
+                done = c + q + 1
+                t_rem -= (done - c0) / rate
+                if t_rem < 0.0:
+                    t_rem = 0.0
+                gmax = 2.0 * smax
+                rate = npair_rate * gmax
+                c0 = done
+                m_end = c0 + stochastic_round(rate * t_rem, stream_uniform(base_r, nround))
+                nround += 1
+                acc[ACC_NRAISE] += 1.0
+                c = done
+                restarted = True
+                break
+        if not restarted:
+            c += nb
+    acc[ACC_NCAND] += m_end
+    return smax
+
+
+# ------------------------------------------------------------------------------ initial states
+@njit(cache=True, parallel=True)
+def init_velocities(v, seed, kind, replica0):
+    """Fill v (R, N, d) with zero-mean velocities of unit temperature (m = 1), keyed by
+    (seed, TAG_INIT + replica, particle, k).  kind 0: Maxwellian; kind 1: shell (all |v| equal:
+    isotropic directions from normalised Gaussians).  Exact zero mean and T = 1 are imposed afterwards."""
+    R, N, d = v.shape
+    for r in prange(R):
+        tag = TAG_INIT + TAG_STRIDE * (replica0 + r)
+        for i in range(N):
+            z0, z1 = normal_pair(seed, tag, i, 0)
+            v[r, i, 0] = z0
+            v[r, i, 1] = z1
+            if d == 3:
+                z2, _ = normal_pair(seed, tag, i, 1)
+                v[r, i, 2] = z2
+            if kind == 1:
+                q = 0.0
+                for a in range(d):
+                    q += v[r, i, a] * v[r, i, a]
+                q = math.sqrt(q)
+                for a in range(d):
+                    v[r, i, a] /= q
+        # zero mean, unit temperature: (1/(N d)) sum |v|^2 = 1
+        for a in range(d):
+            s = 0.0
+            for i in range(N):
+                s += v[r, i, a]
+            s /= N
+            for i in range(N):
+                v[r, i, a] -= s
+        q = 0.0
+        for i in range(N):
+            for a in range(d):
+                q += v[r, i, a] * v[r, i, a]
+        f = math.sqrt(N * d / q)
+        for i in range(N):
+            for a in range(d):
+                v[r, i, a] *= f
+
+
+# --------------------------------------------------------------------------- homogeneous kernel
+@njit(cache=True, inline="always")
+def _moments(vr, rec):
+    """Raw moments of one replica's velocities into rec: sums of v^2, v^4, v^6, mean velocity, max |v|."""
+    N, d = vr.shape
+    s2 = 0.0
+    s4 = 0.0
+    s6 = 0.0
+    ux = 0.0
+    uy = 0.0
+    uz = 0.0
+    q_max = 0.0
+    for i in range(N):
+        x = vr[i, 0]
+        y = vr[i, 1]
+        q = x * x + y * y
+        ux += x
+        uy += y
+        if d == 3:
+            z = vr[i, 2]
+            q += z * z
+            uz += z
+        s2 += q
+        s4 += q * q
+        s6 += q * q * q
+        if q > q_max:
+            q_max = q
+    rec[REC_SUM_V2] = s2
+    rec[REC_SUM_V4] = s4
+    rec[REC_SUM_V6] = s6
+    rec[REC_UX] = ux / N
+    rec[REC_UY] = uy / N
+    rec[REC_UZ] = uz / N
+    rec[REC_SMAX] = math.sqrt(q_max)
+
+
+@njit(cache=True, parallel=True)
+def measure(v, out):
+    """Moments of every replica of v (R, N, d) into out (R, N_REC) (time-step columns left 0)."""
+    for r in prange(v.shape[0]):
+        out[r, :] = 0.0
+        _moments(v[r], out[r])
+
+
+@njit(cache=True, parallel=True)
+def homogeneous_chunk(v, seed, step0, n_steps, replica0, alpha, delta, mass, pair_rate, nu_unit, dtau,
+                      dt_fixed, batch, rec):
+    """Advance every replica of v (R, N, d) by ``n_steps`` steps; record each step into rec (R, n_steps, N_REC).
+
+    Step ``s`` lasts dt = dtau / nu_E(T_s) (dtau mean free times at the temperature T_s at its start,
+    nu_E(T) = nu_unit sqrt(T)), or ``dt_fixed`` if that is > 0; rec[r, s] holds the moments at the start of the step, dt, and the
+    collision sums of the step (for the energy balance (2.9)).  Replicas run in parallel (one per thread);
+    each is independent of the others and of the thread count.
+    """
+    R, N, d = v.shape
+    for r in prange(R):
+        vr = v[r]
+        vflat = vr.reshape(N * d)
+        bi = np.empty(batch, np.int64)
+        bj = np.empty(batch, np.int64)
+        bu = np.empty(batch)
+        acc = np.zeros(N_ACC)
+        no_x = np.zeros(1)
+        tag_a = TAG_STRIDE * (replica0 + r)
+        for s in range(n_steps):
+            out = rec[r, s]
+            _moments(vr, out)
+            ux = out[REC_UX]
+            uy = out[REC_UY]
+            uz = out[REC_UZ]
+            t_kin = mass * (out[REC_SUM_V2] / N - (ux * ux + uy * uy + uz * uz)) / d
+            if dt_fixed > 0.0:
+                dt = dt_fixed
+            else:
+                dt = dtau / (nu_unit * math.sqrt(t_kin)) if t_kin > 0.0 else 0.0
+            # bound of |v_i - w| with w = 0: |v_i| <= max |v| (exact, w need not be the mean)
+            smax = out[REC_SMAX] * (1.0 + 1e-12)
+            for a in range(N_ACC):
+                acc[a] = 0.0
+            collide_group(vr, vflat, 0, N, d, 0.0, 0.0, 0.0, smax, pair_rate, dt, alpha, delta,
+                          seed, tag_a, step0 + s, 0, bi, bj, bu, acc, no_x, 0.0)
+            out[REC_DT] = dt
+            out[REC_NCAND] = acc[ACC_NCAND]
+            out[REC_NCOLL] = acc[ACC_NCOLL]
+            out[REC_SUM_GN] = acc[ACC_SUM_GN]
+            out[REC_SUM_GN2] = acc[ACC_SUM_GN2]
+            out[REC_NRAISE] = acc[ACC_NRAISE]
+
+
+# ------------------------------------------------------------------------- inhomogeneous kernel
+# columns of the per-sample record of the shear-wave kernel
+SREC_TIME, SREC_AS, SREC_AC, SREC_PXYC, SREC_VXSC, SREC_VXCC, SREC_SUM_V2, SREC_UX = 0, 1, 2, 3, 4, 5, 6, 7
+SREC_UY, SREC_NCOLL, SREC_NCAND, SREC_SUM_GN, SREC_SUM_GN2, SREC_NRAISE, SREC_SUM_VY2 = 8, 9, 10, 11, 12, 13, 14
+SREC_PXYC_PRE, SREC_XFER, SREC_AS_PRE = 15, 16, 17
+N_SREC = 18
+
+
+@njit(cache=True, inline="always")
+def _cell_of(x, inv_dx, n_cells):
+    c = int(x * inv_dx)
+    if c >= n_cells:
+        c = n_cells - 1
+    if c < 0:
+        c = 0
+    return c
+
+
+@njit(cache=True, parallel=True)
+def shear_chunk(x, v, xb, vb, counts, offsets, seed, step0, n_steps, sample_every, replica0, alpha,
+                delta, length, n_cells, pair_rate, dt, k, batch, rec):
+    """Advance every replica of the 1-d-in-space, 2-d-in-velocity periodic DSMC by ``n_steps`` steps of dt.
+
+    x (R, N) positions in [0, length), v (R, N, 2) velocities; xb, vb same-shape buffers; counts,
+    offsets (R, n_cells + 1) int64 work arrays.  A step is: free streaming x += v_x dt (periodic),
+    a stable counting sort of the particles by cell (arrays permuted, so a cell is contiguous), and the
+    collisions of every cell during dt (:func:`collide_group`, group key = cell).  Every
+    ``sample_every`` steps (at the end of the step; ``step0`` and ``n_steps`` are multiples of it) a
+    record is written to rec[r, (s + 1) // sample_every - 1]: time, the amplitudes A_s = (2/N) sum v_y sin(kx) and
+    A_c = (2/N) sum v_y cos(kx), (2/N) sum v_x v_y cos(kx) after and (PXYC_PRE) before the collisions of
+    the step, (2/N) sum v_x sin(kx) cos(kx), (2/N) sum v_x cos(kx)^2, sum |v|^2, mean velocity, sum v_y^2,
+    and the collision sums of the sample period, including the collisional momentum transfer (XFER,
+    (2/N) sum dv_y,i (sin k x_i - sin k x_j) / k).
+    """
+    R, N = x.shape
+    inv_dx = n_cells / length
+    for r in prange(R):
+        xr = x[r]
+        vr = v[r]
+        xbr = xb[r]
+        vbr = vb[r]
+        cnt = counts[r]
+        off = offsets[r]
+        bi = np.empty(batch, np.int64)
+        bj = np.empty(batch, np.int64)
+        bu = np.empty(batch)
+        acc = np.zeros(N_ACC)
+        acc_sample = np.zeros(N_ACC)
+        cell_of = np.empty(N, np.int64)
+        sin_buf = np.empty(N)
+        cos_buf = np.empty(N)
+        tag_a = TAG_STRIDE * (replica0 + r)
+        vflat = vr.reshape(N * 2)
+        for s in range(n_steps):
+            step = step0 + s
+            # free streaming along x, periodic
+            for i in range(N):
+                xi = xr[i] + vr[i, 0] * dt
+                xi -= length * math.floor(xi / length)
+                if xi >= length:
+                    xi -= length
+                xr[i] = xi
+            # stable counting sort by cell into the buffers, then copy back
+            for c in range(n_cells + 1):
+                cnt[c] = 0
+            for i in range(N):
+                c = _cell_of(xr[i], inv_dx, n_cells)
+                cell_of[i] = c
+                cnt[c] += 1
+            off[0] = 0
+            for c in range(n_cells):
+                off[c + 1] = off[c] + cnt[c]
+            for c in range(n_cells):
+                cnt[c] = off[c]
+            for i in range(N):
+                c = cell_of[i]
+                p = cnt[c]
+                cnt[c] = p + 1
+                xbr[p] = xr[i]
+                vbr[p, 0] = vr[i, 0]
+                vbr[p, 1] = vr[i, 1]
+            for i in range(N):
+                xr[i] = xbr[i]
+                vr[i, 0] = vbr[i, 0]
+                vr[i, 1] = vbr[i, 1]
+            sampling = (step + 1) % sample_every == 0
+            pre = 0.0
+            as_pre = 0.0
+            if sampling:  # kinetic stress and amplitude before the collisions (end of the streaming)
+                for i in range(N):
+                    sn = math.sin(k * xr[i])
+                    cs = math.cos(k * xr[i])
+                    sin_buf[i] = sn  # collisions do not move particles: reused after them
+                    cos_buf[i] = cs
+                    pre += vr[i, 0] * (vr[i, 1] * cs)
+                    as_pre += vr[i, 1] * sn
+            # collisions, cell by cell
+            for a in range(N_ACC):
+                acc[a] = 0.0
+            for c in range(n_cells):
+                start = off[c]
+                n_c = off[c + 1] - start
+                if n_c < 2:
+                    continue
+                wx = 0.0
+                wy = 0.0
+                for i in range(start, start + n_c):
+                    wx += vr[i, 0]
+                    wy += vr[i, 1]
+                wx /= n_c
+                wy /= n_c
+                q_max = 0.0
+                for i in range(start, start + n_c):
+                    q = _speed2(vr, i, 2, wx, wy, 0.0)
+                    if q > q_max:
+                        q_max = q
+                collide_group(vr, vflat, start, n_c, 2, wx, wy, 0.0, math.sqrt(q_max) * (1.0 + 1e-12),
+                              pair_rate, dt, alpha, delta, seed, tag_a, step, c, bi, bj, bu, acc, xr, k)
+            for a in range(N_ACC):
+                acc_sample[a] += acc[a]
+            if sampling:
+                out = rec[r, (s + 1) // sample_every - 1]
+                out[SREC_PXYC_PRE] = 2.0 * pre / N
+                out[SREC_AS_PRE] = 2.0 * as_pre / N
+                out[SREC_XFER] = 2.0 * acc_sample[ACC_XFER] / N
+                a_s = 0.0
+                a_c = 0.0
+                pxy = 0.0
+                vxsc = 0.0
+                vxcc = 0.0
+                s2 = 0.0
+                sy2 = 0.0
+                ux = 0.0
+                uy = 0.0
+                for i in range(N):
+                    sn = sin_buf[i]
+                    cs = cos_buf[i]
+                    vx = vr[i, 0]
+                    vy = vr[i, 1]
+                    a_s += vy * sn
+                    a_c += vy * cs
+                    pxy += vx * vy * cs
+                    vxsc += vx * sn * cs
+                    vxcc += vx * cs * cs
+                    s2 += vx * vx + vy * vy
+                    sy2 += vy * vy
+                    ux += vx
+                    uy += vy
+                out[SREC_TIME] = (step + 1) * dt
+                out[SREC_AS] = 2.0 * a_s / N
+                out[SREC_AC] = 2.0 * a_c / N
+                out[SREC_PXYC] = 2.0 * pxy / N
+                out[SREC_VXSC] = 2.0 * vxsc / N
+                out[SREC_VXCC] = 2.0 * vxcc / N
+                out[SREC_SUM_V2] = s2
+                out[SREC_SUM_VY2] = sy2
+                out[SREC_UX] = ux / N
+                out[SREC_UY] = uy / N
+                out[SREC_NCOLL] = acc_sample[ACC_NCOLL]
+                out[SREC_NCAND] = acc_sample[ACC_NCAND]
+                out[SREC_SUM_GN] = acc_sample[ACC_SUM_GN]
+                out[SREC_SUM_GN2] = acc_sample[ACC_SUM_GN2]
+                out[SREC_NRAISE] = acc_sample[ACC_NRAISE]
+                for a in range(N_ACC):
+                    acc_sample[a] = 0.0
+
+
+# ------------------------------------------------------------------------------- test wrappers
+@njit(cache=True)
+def collide_pairs_array(v1, v2, s_hat, alpha, delta):
+    """Vectorised wrapper of :func:`collide_pair` (for tests against :func:`deltagas.model.collide`).
+    Returns (v1', v2', g.s)."""
+    n, d = v1.shape
+    out1 = np.empty_like(v1)
+    out2 = np.empty_like(v2)
+    gn = np.empty(n)
+    w = np.empty((2, d))
+    for m in range(n):
+        for a in range(d):
+            w[0, a] = v1[m, a]
+            w[1, a] = v2[m, a]
+        sz = s_hat[m, 2] if d == 3 else 0.0
+        gn[m] = collide_pair(w, 0, 1, d, s_hat[m, 0], s_hat[m, 1], sz, alpha, delta)
+        for a in range(d):
+            out1[m, a] = w[0, a]
+            out2[m, a] = w[1, a]
+    return out1, out2, gn
+
+
+@njit(cache=True)
+def sample_sigma_array(g, seed, n):
+    """n samples of :func:`sample_sigma_hat` for one relative velocity g (d = len(g)), for tests."""
+    d = g.shape[0]
+    gg = 0.0
+    for a in range(d):
+        gg += g[a] * g[a]
+    gg = math.sqrt(gg)
+    gz = g[2] if d == 3 else 0.0
+    out = np.empty((n, d))
+    for m in range(n):
+        base = hash4(seed, TAG_SIGMA, m, 0)
+        sx, sy, sz = sample_sigma_hat(g[0], g[1], gz, gg, d, base, 0)
+        out[m, 0] = sx
+        out[m, 1] = sy
+        if d == 3:
+            out[m, 2] = sz
+    return out
+
+
+@njit(cache=True, inline="always")
+def _uniform_key(seed, a, b, c):
+    return float(hash4(seed, a, b, c) >> _S11) * _INV53
+
+
+@njit(cache=True, parallel=True)
+def init_positions(x, seed, length, replica0):
+    """Uniform random positions in [0, length) keyed by (seed, TAG_INIT + replica, particle, 7)."""
+    R, N = x.shape
+    for r in prange(R):
+        tag = TAG_INIT + TAG_STRIDE * (replica0 + r)
+        for i in range(N):
+            x[r, i] = length * _uniform_key(seed, tag, i, 7)
+

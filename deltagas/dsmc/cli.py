@@ -1,0 +1,279 @@
+"""``deltagas dsmc ...``: the DSMC subcommands (registered by :mod:`deltagas.cli`).
+
+    deltagas dsmc steady    --alpha A [--dim D] [--n N] [--seed S] [--json]   homogeneous steady state
+    deltagas dsmc relax     --alpha A --t0-ratio R [R ...]                     homogeneous hydrodynamics
+    deltagas dsmc cool      --alpha A                                          homogeneous cooling (Delta = 0)
+    deltagas dsmc viscosity --alpha A [--k-l K ...] [--cell C ...] [--dt T ...] shear-wave viscosity
+    deltagas dsmc figure    [--from RESULTS.json] [--out-dir DIR]              the dsmc_vs_theory figure
+
+Long runs show a progress bar (``--quiet`` hides it), write ``--checkpoint PATH`` periodically and on
+Ctrl-C, and continue with ``--resume`` to the same result as an uninterrupted run with the same seed.
+``--out PATH`` writes the result with its parameters, seed and the package version (atomically).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from .. import config
+
+
+def _common(p, dim=True):
+    if dim:
+        p.add_argument("--dim", type=int, default=2, help="dimension d (2 or 3; default 2)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0); equal seeds give equal runs")
+    p.add_argument("--threads", type=int, default=None, help="numba threads (results do not depend on it)")
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.add_argument("--out", default=None, help="also write the result as JSON to this file")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--checkpoint", default=None, help="checkpoint file (written periodically and on Ctrl-C)")
+    p.add_argument("--resume", action="store_true", help="continue from --checkpoint")
+    p.add_argument("--max-chunks", type=int, default=None, help=argparse.SUPPRESS)  # stop early (tests)
+    p.add_argument("--chunk-steps", type=int, default=None, help=argparse.SUPPRESS)  # chunk length (tests)
+
+
+def _run_kw(args):
+    kw = {"checkpoint": args.checkpoint, "resume": args.resume, "progress": not args.quiet,
+          "threads": args.threads, "max_chunks": args.max_chunks}
+    if args.chunk_steps is not None:
+        kw["chunk_steps"] = args.chunk_steps
+    return kw
+
+
+def _check_resume(args):
+    if args.resume and not args.checkpoint:
+        raise ValueError("--resume needs --checkpoint PATH")
+
+
+def _emit(args, command, result, parameters):
+    from ..io import run_record, write_json
+
+    d = result.as_dict() if hasattr(result, "as_dict") else result
+    if args.out:
+        write_json(args.out, run_record(command, parameters, result=d))
+    if args.json:
+        print(json.dumps(d, indent=2))
+    else:
+        print(result.table() if hasattr(result, "table") else json.dumps(d, indent=2))
+    complete = d.get("complete", True) if isinstance(d, dict) else True
+    if not complete:
+        print("run incomplete (stopped early); continue with --resume", file=sys.stderr)
+
+
+# ----------------------------------------------------------------------------------------- steady
+def cmd_steady(args):
+    from .homogeneous import steady
+
+    _check_resume(args)
+    delta = args.delta if args.delta is not None else (0.0 if args.alpha == 1.0 else 1.0)
+    res = steady(args.alpha, dim=args.dim, n=args.n, replicas=args.replicas, seed=args.seed, delta=delta,
+                 dtau=args.dtau, t_equil=args.t_equil, t_run=args.t_run, n_blocks=args.blocks,
+                 temperature=args.temperature, **_run_kw(args))
+    _emit(args, "dsmc steady", res, res.parameters)
+
+
+def cmd_cool(args):
+    from .homogeneous import cooling
+
+    _check_resume(args)
+    res = cooling(args.alpha, dim=args.dim, n=args.n, replicas=args.replicas, seed=args.seed, dtau=args.dtau,
+                  t_max=args.t_max, transient=args.transient, **_run_kw(args))
+    _emit(args, "dsmc cool", res, res.parameters)
+
+
+def _indexed(path, i, many):
+    if path is None or not many:
+        return path
+    p = Path(path)
+    return str(p.with_name(f"{p.stem}.{i}{p.suffix or '.npz'}"))
+
+
+def cmd_relax(args):
+    from ..io import write_csv
+    from .homogeneous import collapse, relax
+
+    _check_resume(args)
+    ratios = args.t0_ratio
+    initials = args.initial if len(args.initial) == len(ratios) else [args.initial[0]] * len(ratios)
+    if len(args.initial) not in (1, len(ratios)):
+        raise ValueError("--initial takes one value or one per --t0-ratio")
+    kw = _run_kw(args)
+    common = dict(dim=args.dim, n=args.n, seed=args.seed, delta=args.delta, dtau=args.dtau, t_max=args.t_max,
+                  transient=args.transient)
+    if len(ratios) == 1:
+        res = relax(args.alpha, ratios[0], replicas=args.replicas, initial=initials[0], **common, **kw)
+        if args.out_dir:
+            from ..io import run_record, write_json
+
+            stem = f"relax_alpha{args.alpha:g}_T0{ratios[0]:g}_{initials[0]}"
+            header, rows = res.csv_rows()
+            write_csv(Path(args.out_dir) / f"{stem}.csv", header, rows)
+            write_json(Path(args.out_dir) / f"{stem}.json", run_record("dsmc relax", res.parameters,
+                                                                      result=res.summary()))
+        _emit(args, "dsmc relax", res, res.parameters)
+        return
+    # several runs: the collapse onto one a2(Delta*) curve; checkpoints PATH.i.npz per run
+    runs = []
+    for i, (r, ini) in enumerate(zip(ratios, initials)):
+        ck = _indexed(args.checkpoint, i, True)
+        kw_i = dict(kw, checkpoint=ck, resume=bool(args.resume and ck and Path(ck).exists()))
+        runs.append(relax(args.alpha, r, replicas=args.replicas, initial=ini, **common, **kw_i))
+    col = collapse(runs, n_bins=args.bins)
+    if args.out_dir:
+        from ..io import run_record, write_json
+        from .figures import relax_collapse_figure
+
+        relax_collapse_figure(col, args.out_dir, name=f"dsmc_relax_collapse_alpha{args.alpha:g}")
+        write_json(Path(args.out_dir) / f"dsmc_relax_collapse_alpha{args.alpha:g}.json",
+                   run_record("dsmc relax", {"alpha": args.alpha, "runs": list(zip(ratios, initials)), **common,
+                                             "replicas": args.replicas, "seed": args.seed}, result=col.summary()))
+        for res in runs:
+            header, rows = res.csv_rows()
+            write_csv(Path(args.out_dir) / f"relax_alpha{args.alpha:g}_T0{res.t0_ratio:g}_{res.initial}.csv",
+                      header, rows)
+    summary = col.summary()
+    _emit(args, "dsmc relax", _Summary(summary, col.table()), {"alpha": args.alpha, "runs": list(zip(ratios, initials)),
+                                                               **common, "replicas": args.replicas})
+
+
+class _Summary:
+    def __init__(self, d, text):
+        self.d, self.text = d, text
+
+    def as_dict(self):
+        return self.d
+
+    def table(self):
+        return self.text
+
+
+# -------------------------------------------------------------------------------------- viscosity
+def cmd_viscosity(args):
+    from .inhomogeneous import shear_wave, viscosity
+
+    _check_resume(args)
+    delta = args.delta if args.delta is not None else (0.0 if args.alpha == 1.0 else 1.0)
+    kw = _run_kw(args)
+    common = dict(per_cell=args.per_cell, u0=args.u0, replicas=args.replicas, delta=delta, kicks=args.kicks)
+    if len(args.k_l) == len(args.cell) == len(args.dt) == 1:
+        res = shear_wave(args.alpha, args.k_l[0], args.cell[0], args.dt[0], seed=args.seed, **common, **kw)
+        _emit(args, "dsmc viscosity", res, res.parameters)
+        return
+    if args.checkpoint or args.resume:
+        raise ValueError("--checkpoint/--resume apply to a single (k-l, cell, dt) point; give one value each")
+    for key in ("checkpoint", "resume", "max_chunks", "chunk_steps"):
+        kw.pop(key, None)
+    res = viscosity(args.alpha, args.k_l, args.cell, args.dt, seed=args.seed, **common, **kw)
+    _emit(args, "dsmc viscosity", res, {"alpha": args.alpha, "k_l": args.k_l, "cell": args.cell, "dt": args.dt,
+                                        "seed": args.seed, **common})
+
+
+# ----------------------------------------------------------------------------------------- figure
+def cmd_figure(args):
+    from .figures import dsmc_vs_theory
+    from .homogeneous import steady
+    from .inhomogeneous import shear_wave
+
+    formats = tuple(args.formats.split(","))
+    if args.source:
+        data = json.loads(Path(args.source).read_text())
+        data = data.get("result", data)
+        steady_pts = data["steady"]
+        visc = [(v["alpha"], v["eta_bar"], v.get("label", "DSMC")) for v in data.get("viscosity", [])]
+    else:
+        steady_pts = [steady(a, dim=2, n=args.n, replicas=args.replicas, seed=args.seed + i,
+                             progress=not args.quiet, threads=args.threads) for i, a in enumerate(args.alphas)]
+        visc = []
+        if args.viscosity:
+            for i, a in enumerate(args.alphas):
+                r = shear_wave(a, args.k_l, replicas=args.viscosity_replicas, seed=args.seed + 100 + i,
+                               delta=0.0 if a == 1.0 else 1.0, progress=not args.quiet, threads=args.threads)
+                visc.append((a, r.eta_bar, f"DSMC k l = {args.k_l:g} (not extrapolated)"))
+    files = dsmc_vs_theory(steady_pts, visc, args.out_dir, formats)
+    if args.json:
+        print(json.dumps({"files": [str(f) for f in files]}, indent=2))
+    else:
+        print("wrote " + ", ".join(str(f) for f in files))
+
+
+# --------------------------------------------------------------------------------------- register
+def register(subparsers):
+    """Add ``dsmc`` and its subcommands to the ``deltagas`` parser."""
+    p = subparsers.add_parser("dsmc", help="direct simulation Monte Carlo of the Delta-model Boltzmann equation")
+    sub = p.add_subparsers(dest="dsmc_command", required=True, parser_class=type(p))
+
+    s = sub.add_parser("steady", help="homogeneous steady state: Delta*_st, a2, T_st with error bars")
+    s.add_argument("--alpha", type=float, required=True, help="restitution coefficient, 0 < alpha <= 1")
+    s.add_argument("--delta", type=float, default=None,
+                   help="the speed Delta (default 1; 0 for alpha = 1, the elastic gas)")
+    s.add_argument("--n", type=int, default=None, help=f"particles per replica (default {config.DSMC_N})")
+    s.add_argument("--replicas", type=int, default=None, help=f"independent replicas (default {config.DSMC_REPLICAS})")
+    s.add_argument("--dtau", type=float, default=None, help=f"step, mean free times (default {config.DSMC_DTAU})")
+    s.add_argument("--t-equil", type=float, default=None, help="equilibration, mean free times")
+    s.add_argument("--t-run", type=float, default=None, help="production, mean free times")
+    s.add_argument("--blocks", type=int, default=None, help=f"blocks per replica (default {config.DSMC_BLOCKS})")
+    s.add_argument("--temperature", type=float, default=1.0, help="temperature of the elastic gas (alpha = 1)")
+    _common(s)
+    s.set_defaults(func=cmd_steady)
+
+    r = sub.add_parser("relax", help="homogeneous hydrodynamics: relaxation from T0 = R T_st onto a2(Delta*)")
+    r.add_argument("--alpha", type=float, required=True, help="restitution coefficient, 0 < alpha < 1")
+    r.add_argument("--t0-ratio", type=float, nargs="+", required=True, help="T0 / T_st (one or several)")
+    r.add_argument("--initial", nargs="+", default=["maxwell"], choices=("maxwell", "shell"),
+                   help="initial distribution(s): maxwell (a2 = 0) or shell (all speeds equal)")
+    r.add_argument("--delta", type=float, default=1.0, help="the speed Delta (default 1)")
+    r.add_argument("--n", type=int, default=None, help=f"particles per replica (default {config.DSMC_N})")
+    r.add_argument("--replicas", type=int, default=8, help="independent replicas (default 8)")
+    r.add_argument("--dtau", type=float, default=None, help=f"step, mean free times (default {config.DSMC_DTAU})")
+    r.add_argument("--t-max", type=float, default=None, help=f"run length (default {config.DSMC_RELAX_MFT:g})")
+    r.add_argument("--transient", type=float, default=None,
+                   help=f"excluded transient, mean free times (default {config.DSMC_TRANSIENT_MFT:g})")
+    r.add_argument("--bins", type=int, default=24, help="Delta* bins of the collapse (default 24)")
+    r.add_argument("--out-dir", default=None, help="write CSV series (and the collapse figure) here")
+    _common(r)
+    r.set_defaults(func=cmd_relax)
+
+    c = sub.add_parser("cool", help="homogeneous cooling state (Delta = 0): Haff's law and a2")
+    c.add_argument("--alpha", type=float, required=True, help="restitution coefficient, 0 < alpha < 1")
+    c.add_argument("--n", type=int, default=None, help=f"particles per replica (default {config.DSMC_N})")
+    c.add_argument("--replicas", type=int, default=None, help=f"independent replicas (default {config.DSMC_REPLICAS})")
+    c.add_argument("--dtau", type=float, default=None, help=f"step, mean free times (default {config.DSMC_DTAU})")
+    c.add_argument("--t-max", type=float, default=None, help=f"run length (default {config.DSMC_HCS_MFT:g})")
+    c.add_argument("--transient", type=float, default=None, help=f"transient (default {config.DSMC_HCS_TRANSIENT:g})")
+    _common(c)
+    c.set_defaults(func=cmd_cool)
+
+    v = sub.add_parser("viscosity", help="shear viscosity from the decay of a transverse wave (d = 2)")
+    v.add_argument("--alpha", type=float, required=True, help="restitution coefficient, 0 < alpha <= 1")
+    v.add_argument("--delta", type=float, default=None, help="the speed Delta (default 1; 0 for alpha = 1)")
+    v.add_argument("--k-l", type=float, nargs="+", default=[0.2], help="k times the mean free path (default 0.2)")
+    v.add_argument("--cell", type=float, nargs="+", default=[config.DSMC_SHEAR_CELL],
+                   help=f"cell width, mean free paths (default {config.DSMC_SHEAR_CELL})")
+    v.add_argument("--dt", type=float, nargs="+", default=[config.DSMC_SHEAR_DT],
+                   help=f"time step, mean free times (default {config.DSMC_SHEAR_DT})")
+    v.add_argument("--per-cell", type=int, default=None, help=f"particles per cell (default {config.DSMC_SHEAR_PER_CELL})")
+    v.add_argument("--u0", type=float, default=None, help=f"wave amplitude / v0 (default {config.DSMC_SHEAR_U0})")
+    v.add_argument("--replicas", type=int, default=None, help=f"replicas (default {config.DSMC_SHEAR_REPLICAS})")
+    v.add_argument("--kicks", type=int, default=None, help=f"waves per replica (default {config.DSMC_SHEAR_KICKS})")
+    _common(v, dim=False)
+    v.set_defaults(func=cmd_viscosity)
+
+    f = sub.add_parser("figure", help="the dsmc_vs_theory figure (Delta*_st, a2,st, eta_bar_st against alpha)")
+    f.add_argument("--from", dest="source", default=None,
+                   help="a results JSON of scripts/dsmc_validate.py (else the points are computed now)")
+    f.add_argument("--out-dir", default="results/dsmc", help="output folder (default results/dsmc)")
+    f.add_argument("--formats", default="png,pdf", help="figure formats (default png,pdf)")
+    f.add_argument("--alphas", type=float, nargs="+", default=[0.5, 0.6, 0.7, 0.8, 0.9, 0.95])
+    f.add_argument("--n", type=int, default=None, help="particles per replica of the steady runs")
+    f.add_argument("--replicas", type=int, default=None, help="replicas of the steady runs")
+    f.add_argument("--viscosity", action="store_true", help="also run one shear wave per alpha")
+    f.add_argument("--k-l", type=float, default=0.2, help="k l of those shear waves (default 0.2)")
+    f.add_argument("--viscosity-replicas", type=int, default=None, help="replicas of those shear waves")
+    f.add_argument("--seed", type=int, default=0, help="random seed")
+    f.add_argument("--threads", type=int, default=None, help="numba threads")
+    f.add_argument("--quiet", action="store_true", help="no progress bars")
+    f.add_argument("--json", action="store_true", help="print the list of files as JSON")
+    f.set_defaults(func=cmd_figure)

@@ -1,0 +1,231 @@
+"""Figures and CSV files of the DSMC validation: ``dsmc_vs_theory`` (Delta*_st, a2,st, eta_bar_st against
+alpha: first-Sonine curves from :func:`deltagas.steady_state`, DSMC points with error bars) and
+``dsmc_relax_collapse`` (homogeneous hydrodynamics: a2 against Delta* for several initial states, with the
+normal solution of (ap1.14)).  Every figure comes with a CSV of what is drawn."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..io import atomic_path, write_csv
+from ..steady import steady_state
+
+
+#: Shear viscosity of elastic hard disks from the Boltzmann equation beyond first Sonine, in units of (2.32)
+#: (the value quoted in issue 3, ~1.02); drawn for reference only.
+ELASTIC_ETA_BOLTZMANN_2D = 1.022
+
+
+def _savefig(fig, out_dir, name, formats):
+    paths = []
+    for fmt in formats:
+        path = Path(out_dir) / f"{name}.{fmt}"
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, format=fmt, dpi=150)
+        paths.append(path)
+    return paths
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _me(x):
+    """(mean, err) of a MeanErr or of its dict form."""
+    if x is None:
+        return math.nan, math.nan
+    if isinstance(x, dict):
+        return float(x["mean"]), float(x["err"])
+    return float(x.mean), float(x.err)
+
+
+def dsmc_vs_theory(steady_points, viscosity_points=(), out_dir="results/dsmc", formats=("png", "pdf"), dim=2,
+                   alpha_grid=None):
+    """Draw ``dsmc_vs_theory``.
+
+    Parameters
+    ----------
+    steady_points : iterable of SteadyResult (or their ``as_dict()``)
+        DSMC steady states (alpha, delta_star, a2 with errors).
+    viscosity_points : iterable of (alpha, eta_bar MeanErr-or-dict, label)
+        DSMC shear viscosities eta_bar_st (extrapolated, or single runs) with their labels.
+    Returns the list of files written (figures and ``dsmc_vs_theory.csv``).
+    """
+    plt = _plt()
+    if alpha_grid is None:
+        alpha_grid = np.linspace(0.3, 1.0, 71)
+    th = [steady_state(a, dim) for a in alpha_grid]
+    thn = [steady_state(a, dim, method="normal") for a in alpha_grid]
+    pts = [p if isinstance(p, dict) else p.as_dict() for p in steady_points]
+    fig, axes = plt.subplots(1, 3, figsize=(14.5, 4.2))
+    rows = []
+    # Delta*_st
+    ax = axes[0]
+    ax.plot(alpha_grid, [s.delta_star for s in th], "k-", label="first Sonine (4.1)")
+    for s in th:
+        rows.append(["delta_star", "theory", s.alpha, s.delta_star, ""])
+    a = np.array([p["alpha"] for p in pts])
+    for key, ax_i, label in (("delta_star", 0, r"$\Delta^*_{st}$"), ("a2", 1, r"$a_{2,st}$")):
+        m = np.array([_me(p[key])[0] for p in pts])
+        e = np.array([_me(p[key])[1] for p in pts])
+        axes[ax_i].errorbar(a, m, yerr=e, fmt="o", color="C3", ms=5, capsize=3, label="DSMC")
+        for ai, mi, ei in zip(a, m, e):
+            rows.append([key, "dsmc", float(ai), float(mi), float(ei)])
+        axes[ax_i].set_ylabel(label)
+    ax.set_xlabel(r"$\alpha$")
+    ax.legend(frameon=False, fontsize=8, loc="lower left")
+    # relative deviation inset
+    if len(pts):
+        ins = ax.inset_axes([0.55, 0.55, 0.4, 0.38])
+        ref = np.array([steady_state(ai, dim).delta_star for ai in a])
+        m = np.array([_me(p["delta_star"])[0] for p in pts])
+        e = np.array([_me(p["delta_star"])[1] for p in pts])
+        ins.errorbar(a, 100 * (m / ref - 1), yerr=100 * e / ref, fmt="o", color="C3", ms=3, capsize=2)
+        ins.axhline(0, color="k", lw=0.8)
+        ins.axhspan(-1, 1, color="0.9", zorder=0)
+        ins.set_title("DSMC / theory - 1  [%]", fontsize=7)
+        ins.tick_params(labelsize=7)
+    # a2
+    ax = axes[1]
+    ax.plot(alpha_grid, [s.a2 for s in th], "k-", label="first Sonine, (4.5)")
+    ax.plot(alpha_grid, [s.a2 for s in thn], "k--", lw=0.8, label="first Sonine, normal solution")
+    for s, sn in zip(th, thn):
+        rows.append(["a2", "theory", s.alpha, s.a2, ""])
+        rows.append(["a2", "theory_normal", sn.alpha, sn.a2, ""])
+    ax.set_xlabel(r"$\alpha$")
+    ax.legend(frameon=False, fontsize=8)
+    # eta_bar
+    ax = axes[2]
+    ax.plot(alpha_grid, [s.eta for s in th], "k-", label="first Sonine (4.2)")
+    for s in th:
+        rows.append(["eta", "theory", s.alpha, s.eta, ""])
+    ax.plot([1.0], [ELASTIC_ETA_BOLTZMANN_2D], "k*", ms=12, mfc="none",
+            label=f"hard disks, Boltzmann (all Sonine orders) ~ {ELASTIC_ETA_BOLTZMANN_2D}")
+    seen = set()
+    for k_pt, (alpha_v, eta_v, label) in enumerate(viscosity_points):
+        m, e = _me(eta_v)
+        color = "C0" if "extrapolated" in label else "C2"
+        ax.errorbar([alpha_v], [m], yerr=[e], fmt="s", color=color, ms=5, capsize=3,
+                    label=None if label in seen else label)
+        seen.add(label)
+        rows.append(["eta", "dsmc:" + label, float(alpha_v), m, e])
+    ax.legend(frameon=False, fontsize=8)
+    ax.set_xlabel(r"$\alpha$")
+    ax.set_ylabel(r"$\bar\eta_{st} = \eta_{st}/\eta_0(T_{st})$")
+    fig.suptitle(f"Homogeneous steady state of the Delta-model (d = {dim}): DSMC against the first-Sonine theory",
+                 fontsize=10)
+    fig.tight_layout()
+    out_dir = Path(out_dir)
+    files = _savefig(fig, out_dir, "dsmc_vs_theory", formats)
+    plt.close(fig)
+    files.append(write_csv(out_dir / "dsmc_vs_theory.csv", ["quantity", "series", "alpha", "value", "err"], rows))
+    return files
+
+
+def relax_collapse_figure(collapse, out_dir="results/dsmc", formats=("png", "pdf"), name="dsmc_relax_collapse"):
+    """a2 against Delta* for every relaxation run of a CollapseResult (transient faded), the binned DSMC
+    curve with error bars, and the theory's normal solution a2(Delta*)."""
+    from ..transport import normal_solutions
+
+    plt = _plt()
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11.5, 4.3))
+    sols = normal_solutions(collapse.alpha, collapse.dim)
+    for i, r in enumerate(collapse.runs):
+        c = f"C{i % 10}"
+        tr = r.s < r.transient
+        lab = f"T0/Tst = {r.t0_ratio:g}, {r.initial}"
+        ax.plot(r.delta_star[tr], r.a2[tr], color=c, lw=0.6, alpha=0.35)
+        ax.plot(r.delta_star[~tr], r.a2[~tr], color=c, lw=0.9, label=lab)
+        ax2.plot(r.t_st, r.T_ratio, color=c, lw=0.9, label=lab)
+    ok = collapse.n_runs > 0
+    ax.errorbar(collapse.bins[ok], collapse.a2[ok], yerr=collapse.a2_err[ok], fmt="o", color="k", ms=3, capsize=2,
+                label="DSMC, binned (after transients)")
+    x_hi = float(np.nanmax([r.delta_star[r.s >= r.transient].max() for r in collapse.runs]))
+    xs = np.linspace(0.0, 1.15 * x_hi, 400)
+    ax.set_xlim(0.0, 1.15 * x_hi)
+    ax.plot(xs, sols.a2(xs), "k-", lw=1.6, label="normal solution of (ap1.14)")
+    ax.axvline(sols.delta_star_st, color="0.5", ls=":", lw=1)
+    ax.set_xlabel(r"$\Delta^*(t)$")
+    ax.set_ylabel(r"$a_2(t)$")
+    lo = np.nanmin(collapse.a2[ok]) if ok.any() else -0.1
+    hi = np.nanmax(collapse.a2[ok]) if ok.any() else 0.0
+    pad = 0.6 * (hi - lo + 0.01)
+    ax.set_ylim(lo - pad, hi + pad)
+    ax.legend(frameon=False, fontsize=7)
+    ax.set_title(f"alpha = {collapse.alpha:g}: collapse chi2/dof = {collapse.collapse_chi2:.2f} "
+                 f"(with transients {collapse.transient_chi2:.1f})", fontsize=9)
+    ax2.set_xscale("log")
+    ax2.set_xlabel(r"$t / \tau_{st}$")
+    ax2.set_ylabel(r"$T / T_{st}$")
+    ax2.set_yscale("log")
+    ax2.axhline(1, color="0.5", ls=":")
+    fig.tight_layout()
+    out_dir = Path(out_dir)
+    files = _savefig(fig, out_dir, name, formats)
+    plt.close(fig)
+    header, rows = collapse.csv_rows()
+    files.append(write_csv(out_dir / f"{name}.csv", header, rows))
+    return files
+
+
+def viscosity_extrapolation_figure(rows, out_dir="results/dsmc", formats=("png", "pdf"),
+                                   name="dsmc_viscosity_extrapolation"):
+    """eta_bar of every shear-wave run against (k l)^2, (dx/l)^2 and (dt/tau)^2 with the fitted plane
+    eta_bar + c_k (k l)^2 + c_x (dx/l)^2 + c_t (dt/tau)^2 and its intercept.
+
+    ``rows``: dicts with ``alpha``, ``eta_bar`` ({mean, err}), ``coefficients`` ({"decay": {name: (c, err)}})
+    and ``runs`` (dicts with k_l, cell, dt, eta_bar) -- the star-design rows of scripts/dsmc_validate.py.
+    """
+    plt = _plt()
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4.2), sharey=False)
+    csv_rows = []
+    for i, row in enumerate(rows):
+        c = f"C{i}"
+        runs = row["runs"]
+        slopes = row["coefficients"]["decay"]
+        eta0, err0 = _me(row["eta_bar"])
+        ck = slopes.get("k_l^2", (0.0, 0.0))[0]
+        cx = slopes.get("cell^2", (0.0, 0.0))[0]
+        ct = slopes.get("dt^2", (0.0, 0.0))[0]
+        base_cell = min(r["cell"] for r in runs)
+        base_dt = min(r["dt"] for r in runs)
+        base_k = sorted({r["k_l"] for r in runs if r["cell"] == base_cell and r["dt"] == base_dt})
+        label = f"alpha = {row['alpha']:g}"
+        for ax, var, key, slope, others in (
+                (axes[0], "k_l", "k_l^2", ck, lambda r: cx * r["cell"] ** 2 + ct * r["dt"] ** 2),
+                (axes[1], "cell", "cell^2", cx, lambda r: ck * r["k_l"] ** 2 + ct * r["dt"] ** 2),
+                (axes[2], "dt", "dt^2", ct, lambda r: ck * r["k_l"] ** 2 + cx * r["cell"] ** 2)):
+            # the runs of this arm, shifted to the other variables' zero with the fitted slopes
+            x = np.array([r[var] ** 2 for r in runs])
+            y = np.array([_me(r["eta_bar"])[0] - others(r) for r in runs])
+            e = np.array([_me(r["eta_bar"])[1] for r in runs])
+            ax.errorbar(x, y, yerr=e, fmt="o", color=c, ms=4, capsize=2, label=label)
+            xs = np.linspace(0, 1.05 * x.max(), 50)
+            ax.plot(xs, eta0 + slope * xs, "-", color=c, lw=1)
+            ax.errorbar([0.0], [eta0], yerr=[err0], fmt="*", color=c, ms=10, capsize=3)
+            for xi, yi, ei in zip(x, y, e):
+                csv_rows.append([row["alpha"], key, float(xi), float(yi), float(ei)])
+            csv_rows.append([row["alpha"], key + " intercept", 0.0, eta0, err0])
+        del base_k
+    for ax, lab in zip(axes, (r"$(k\ell)^2$", r"$(\Delta x/\ell)^2$", r"$(\Delta t/\tau)^2$")):
+        ax.set_xlabel(lab)
+        ax.axhline(1.0, color="0.7", lw=0.8, ls=":")
+        ax.axhline(ELASTIC_ETA_BOLTZMANN_2D, color="k", lw=0.8, ls="--")
+    axes[0].set_ylabel(r"$\bar\eta$, other variables shifted to 0")
+    axes[0].legend(frameon=False, fontsize=8)
+    fig.suptitle(r"Shear-wave DSMC (d = 2): $\bar\eta(k,\Delta x,\Delta t)$ and its extrapolation (stars); dashed: "
+                 f"elastic Boltzmann {ELASTIC_ETA_BOLTZMANN_2D}", fontsize=10)
+    fig.tight_layout()
+    out_dir = Path(out_dir)
+    files = _savefig(fig, out_dir, name, formats)
+    plt.close(fig)
+    files.append(write_csv(out_dir / f"{name}.csv", ["alpha", "variable", "x", "eta_bar_shifted", "err"], csv_rows))
+    return files
