@@ -1,0 +1,145 @@
+"""``deltagas md ...``: event-driven MD from the command line.
+
+    deltagas md steady --alpha A --phi F --n N [--dim D] [--delta DEL] [--samples M] ... [--json]
+    deltagas md viscosity --alpha A --phi F --n N [--dim D] [--modes 1,2,3,4] [--decays K] ... [--json]
+    deltagas md init --phi F --n N [--dim D] [--temperature T0] --out CONF.npz
+
+``--checkpoint PATH`` writes checkpoints during a run and ``--resume`` continues from one (bit-identical to an
+uninterrupted run).  Progress bars go to stderr (``--quiet`` turns them off).
+"""
+
+from __future__ import annotations
+
+import json
+
+from .. import config
+
+
+def _common(p):
+    p.add_argument("--alpha", type=float, required=True, help="restitution coefficient, 0 < alpha <= 1")
+    p.add_argument("--phi", type=float, required=True, help="packing fraction")
+    p.add_argument("--n", type=int, required=True, help="number of particles")
+    p.add_argument("--dim", type=int, default=2, help="dimension d (2: disks, 3: spheres; default 2)")
+    p.add_argument("--delta", type=float, default=None,
+                   help="the speed Delta (default: the Delta whose dilute steady temperature is 1; 0 for alpha = 1)")
+    p.add_argument("--seed", type=int, default=0, help="key of the initial configuration (default 0)")
+    p.add_argument("--equil", type=float, default=None,
+                   help=f"equilibration in collisions per particle (default {config.MD_EQUIL_COLLISIONS:g})")
+    p.add_argument("--blocks", type=int, default=None, help=f"blocks of the error analysis (default {config.MD_BLOCKS})")
+    p.add_argument("--config", default=None, help="start from a configuration written by 'deltagas md init'")
+    p.add_argument("--checkpoint", default=None, help="checkpoint file (.npz) written during the run")
+    p.add_argument("--checkpoint-every", type=int, default=None, help="steps between checkpoints (default: 5 %% of the run)")
+    p.add_argument("--resume", action="store_true", help="continue from --checkpoint")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+
+
+def _configuration(args):
+    if args.config is None:
+        return None
+    from .initial import load_configuration
+
+    return load_configuration(args.config)
+
+
+def _call(fn, **kw):
+    from .engine import InelasticCollapseError, OverlapError
+
+    try:
+        return fn(**kw)
+    except (InelasticCollapseError, OverlapError) as exc:
+        raise ValueError(str(exc)) from None
+
+
+def _emit(result, args, command, params):
+    from ..io import run_record
+
+    if args.json:
+        d = result.as_dict()
+        d["record"] = run_record(command, params)
+        print(json.dumps(d, indent=2))
+    else:
+        print(result.table())
+
+
+def cmd_steady(args):
+    from ..io import write_csv
+    from .runs import run_steady
+
+    kw = dict(alpha=args.alpha, phi=args.phi, n=args.n, dim=args.dim, delta=args.delta, seed=args.seed,
+              equilibration=args.equil, samples=args.samples, sample_every=args.every, blocks=args.blocks,
+              msd=args.msd, progress=not args.quiet, checkpoint=args.checkpoint,
+              checkpoint_every=args.checkpoint_every, resume=args.resume, configuration=_configuration(args))
+    res = _call(run_steady, **kw)
+    if args.series:
+        s = res.series()
+        write_csv(args.series, ["t", "T", "a2", "nu", "P"], zip(*(s[k].tolist() for k in ("t", "T", "a2", "nu", "P"))))
+    _emit(res, args, "md steady", {k: v for k, v in kw.items() if k != "configuration"})
+
+
+def cmd_viscosity(args):
+    from ..io import write_csv
+    from .runs import run_viscosity
+
+    try:
+        modes = tuple(int(m) for m in args.modes.split(",")) if args.modes else None
+    except ValueError:
+        raise ValueError(f"modes must be a comma-separated list of positive integers, got {args.modes!r}") from None
+    kw = dict(alpha=args.alpha, phi=args.phi, n=args.n, dim=args.dim, delta=args.delta, modes=modes, seed=args.seed,
+              equilibration=args.equil, decays=args.decays, samples_per_decay=args.samples_per_decay,
+              blocks=args.blocks, progress=not args.quiet, checkpoint=args.checkpoint,
+              checkpoint_every=args.checkpoint_every, resume=args.resume, configuration=_configuration(args))
+    res = _call(run_viscosity, **kw)
+    if args.correlation:
+        c = res.correlation()
+        write_csv(args.correlation, ["t"] + [f"C_k{q}" for q in range(len(res.k))],
+                  zip(c["t"].tolist(), *(row.tolist() for row in c["C"])))
+    _emit(res, args, "md viscosity", {k: v for k, v in kw.items() if k != "configuration"})
+
+
+def cmd_init(args):
+    from .initial import random_configuration
+
+    conf = random_configuration(args.n, args.phi, args.dim, args.temperature, seed=args.seed, melt=args.melt)
+    conf.save(args.out)
+    info = {"out": args.out, "n": conf.n, "dim": conf.dim, "phi": conf.packing_fraction, "box": conf.box.tolist(),
+            "temperature": conf.temperature()}
+    print(json.dumps(info, indent=2) if args.json else
+          f"wrote {conf.n} particles (d = {conf.dim}, phi = {conf.packing_fraction:.6g}) to {args.out}")
+
+
+def register(subparsers):
+    md = subparsers.add_parser("md", help="event-driven molecular dynamics of Delta-model disks and spheres")
+    sub = md.add_subparsers(dest="md_command", required=True, parser_class=type(md))
+
+    s = sub.add_parser("steady", help="homogeneous steady (or equilibrium) state: T, Delta*, a2, pressure, chi")
+    _common(s)
+    s.add_argument("--samples", type=int, default=None, help=f"number of samples (default {config.MD_SAMPLES})")
+    s.add_argument("--every", type=float, default=None,
+                   help=f"collisions per particle between samples (default {config.MD_SAMPLE_COLLISIONS:g})")
+    s.add_argument("--msd", action="store_true", help="also measure the mean-square displacement and D")
+    s.add_argument("--series", default=None, help="write the time series T(t), a2(t), nu(t), P(t) to this CSV")
+    s.set_defaults(func=cmd_steady)
+
+    v = sub.add_parser("viscosity", help="shear viscosity from the transverse current autocorrelation")
+    _common(v)
+    v.add_argument("--modes", default=None,
+                   help=f"wave numbers k = 2 pi m / L, comma-separated m (default {','.join(map(str, config.MD_VISC_MODES))})")
+    v.add_argument("--decays", type=float, default=None,
+                   help=f"run length in decay times of the slowest mode (default {config.MD_VISC_DECAYS:g})")
+    v.add_argument("--samples-per-decay", type=int, default=None,
+                   help=f"samples per decay time of the fastest mode (default {config.MD_VISC_SAMPLES_PER_DECAY})")
+    v.add_argument("--correlation", default=None, help="write the normalised C(k, t) to this CSV")
+    v.set_defaults(func=cmd_viscosity)
+
+    i = sub.add_parser("init", help="write a random non-overlapping configuration (lattice + melt)")
+    i.add_argument("--phi", type=float, required=True, help="packing fraction")
+    i.add_argument("--n", type=int, required=True, help="number of particles")
+    i.add_argument("--dim", type=int, default=2, help="dimension (default 2)")
+    i.add_argument("--temperature", type=float, default=1.0, help="temperature T0 of the velocities (default 1)")
+    i.add_argument("--seed", type=int, default=0, help="key of the configuration (default 0)")
+    i.add_argument("--melt", type=float, default=None,
+                   help=f"elastic collisions per particle to melt the lattice (default {config.MD_MELT_COLLISIONS:g})")
+    i.add_argument("--out", required=True, help="output file (.npz)")
+    i.add_argument("--json", action="store_true", help="print JSON")
+    i.set_defaults(func=cmd_init)

@@ -1,0 +1,204 @@
+"""Event-driven MD engine: the collision rule, exact invariants, round-off robustness, the brute-force
+reference, the collapse guard, state round trips."""
+
+import math
+
+import numpy as np
+import pytest
+
+from deltagas import config
+from deltagas.model import collide, energy_change
+from deltagas.md import EventDrivenMD, InelasticCollapseError, OverlapError, random_configuration
+from deltagas.md import _kernels as K
+from naive_md import NaiveMD
+
+CASES = [(1.0, 0.0), (0.8, 0.3), (0.5, 1.0)]
+
+
+def engine(n=200, phi=0.3, dim=2, alpha=1.0, delta=0.0, seed=1, melt=5, **kw):
+    conf = random_configuration(n, phi, dim, seed=seed, melt=melt)
+    return EventDrivenMD.from_configuration(conf, alpha=alpha, delta=delta, **kw)
+
+
+# ------------------------------------------------------------------------------------ collision rule
+@pytest.mark.parametrize("alpha,delta", CASES)
+def test_scalar_collision_rule_is_the_model_rule(dim, alpha, delta):
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        v1, v2 = rng.normal(size=(2, dim)) * rng.uniform(0.01, 5)
+        s = rng.normal(size=dim)
+        s /= np.linalg.norm(s)
+        if np.dot(v1 - v2, s) > 0:
+            s = -s  # approaching: g . sigma_hat < 0
+        v1p, v2p, de = K.collide_scalar(v1, v2, s, alpha, delta, 2.5)
+        w1, w2 = collide(v1, v2, s, alpha, delta)
+        np.testing.assert_allclose(v1p, w1, rtol=0, atol=1e-13 * (1 + np.abs(v1).max()))
+        np.testing.assert_allclose(v2p, w2, rtol=0, atol=1e-13 * (1 + np.abs(v2).max()))
+        scale = 2.5 * (np.sum(v1**2) + np.sum(v2**2) + delta**2)
+        assert abs(de - energy_change(v1, v2, s, alpha, delta, 2.5)) < 1e-12 * scale  # (2.9)
+        gn = np.dot(v1 - v2, s)
+        assert np.dot(v1p - v2p, s) == pytest.approx(alpha * abs(gn) + 2 * delta, rel=1e-12, abs=1e-13)
+
+
+@pytest.mark.parametrize("alpha,delta", CASES)
+def test_every_engine_collision_follows_the_rule_and_2_9(dim, alpha, delta):
+    """The logged collisions of a run: post velocities = model.collide, dE = (2.9), sigma_hat from particle
+    2 to particle 1 with g . sigma_hat < 0 before and alpha |g_n| + 2 Delta (separating) after."""
+    e = engine(150, 0.25, dim, alpha, delta, log_collisions=3000)
+    e.run(events=6000)
+    L = e.collision_log()
+    assert L["t"].size >= 1000
+    v1, v2, s = L["v1"], L["v2"], L["sigma_hat"]
+    w1, w2 = collide(v1, v2, s, alpha, delta)
+    np.testing.assert_allclose(L["v1p"], w1, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(L["v2p"], w2, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(L["dE"], energy_change(v1, v2, s, alpha, delta, e.mass), rtol=0, atol=1e-12)
+    gn = np.sum((v1 - v2) * s, axis=1)
+    assert np.all(gn < 0)
+    np.testing.assert_allclose(np.sum((L["v1p"] - L["v2p"]) * s, axis=1), alpha * np.abs(gn) + 2 * delta,
+                               rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(L["r"], e.sigma, rtol=1e-9)  # collisions happen at contact
+    assert np.all(L["i"] < L["j"]) and np.all(np.diff(L["t"]) >= 0)
+
+
+# ------------------------------------------------------------------------------------ invariants
+@pytest.mark.parametrize("alpha,delta", CASES)
+def test_momentum_conserved_energy_balance_exact(dim, alpha, delta):
+    e = engine(300, 0.3, dim, alpha, delta)
+    p0 = e.momentum()
+    k0 = e.kinetic_energy()
+    de0 = e.energy_change
+    e.run(events=40_000)
+    vscale = math.sqrt(2 * k0 / e.n)
+    assert np.abs(e.momentum() - p0).max() < 1e-12 * e.n * vscale
+    # the kinetic energy changes exactly by the sum of the collisional changes (2.9)
+    assert abs(e.kinetic_energy() - k0 - (e.energy_change - de0)) < 1e-11 * k0
+    if alpha == 1.0 and delta == 0.0:
+        assert abs(e.kinetic_energy() - k0) < 1e-12 * k0
+        assert abs(e.energy_change) < 1e-12 * k0
+
+
+def test_no_overlaps_and_the_switchable_check(dim):
+    e = engine(400, 0.45 if dim == 2 else 0.4, dim, 0.9, 0.2, check_overlaps=True)
+    e.run(events=100_000)
+    r, _, _ = e.min_distance()
+    assert r >= 1 - 1e-10 and e.min_contact >= 1 - 1e-10
+    assert e.counters["collisions"] > 30_000
+
+
+@pytest.mark.slow
+def test_no_overlaps_after_a_million_events(dim):
+    e = engine(2000, 0.45, dim, 0.8, 0.1, check_overlaps=True)
+    e.run(events=1_000_000)
+    assert e.min_distance()[0] >= 1 - 1e-10 and e.min_contact >= 1 - 1e-10
+
+
+def test_overlap_check_catches_an_overlap():
+    e = engine(100, 0.2, 2, check_overlaps=True)
+    e.R[1, :2] = e.R[0, :2] + [0.5, 0.0]  # corrupt the state behind the engine's back
+    e.rebuild()
+    with pytest.raises(OverlapError, match="particles 0 and 1"):
+        e.assert_no_overlap()
+    with pytest.raises(OverlapError, match="overlap"):
+        e.run(events=10)
+
+
+def test_overlapping_approaching_pair_collides_at_once():
+    """The defined behaviour at a round-off overlap: approaching -> collide now; receding -> left alone."""
+    box = 10.0
+    pos = np.array([[2.0, 2.0], [2.0 + 1 - 1e-12, 2.0]])
+    e = EventDrivenMD(pos, [[1.0, 0.0], [-1.0, 0.0]], box, log_collisions=4)
+    assert e.E[0, K.E_T1] == 0.0 and e.E[1, K.E_T1] == 0.0
+    e.run(events=1)
+    assert e.n_collisions == 1 and e.collision_log()["t"][0] == 0.0
+    e2 = EventDrivenMD(pos, [[-1.0, 0.0], [1.0, 0.0]], box)
+    assert e2.E[:, K.E_T1].min() == pytest.approx(4.0)  # only through the periodic image, after 4 time units
+    e2.run(3.9)
+    assert e2.n_collisions == 0
+
+
+# ------------------------------------------------------------------------------------ brute force
+@pytest.mark.parametrize("alpha,delta", [(1.0, 0.0), (0.7, 0.4)])
+@pytest.mark.parametrize("ncells", [None, 2, 1])
+def test_same_event_sequence_as_the_brute_force_engine(dim, alpha, delta, ncells):
+    """~50 particles: the cell-list engine and the all-pairs all-images engine collide the same pairs at the
+    same times (to round-off, which chaos amplifies slowly); with 2 or 1 cells per axis the stencil visits
+    a cell several times with different image shifts."""
+    conf = random_configuration(50, 0.2, dim, seed=11, melt=3)
+    cell_min = 1.0 if ncells is None else conf.box[0] / (ncells + 0.5)
+    e = EventDrivenMD.from_configuration(conf, alpha=alpha, delta=delta, log_collisions=300, cell_min=cell_min)
+    assert ncells is None and e.nc[:dim].min() >= 3 or np.all(e.nc[:dim] == ncells)
+    ref = NaiveMD(conf.positions, conf.velocities, conf.box, alpha, delta).run(300)
+    while e.n_collisions < 300:
+        e.run(events=200)
+    L = e.collision_log()
+    assert np.array_equal(L["i"], ref[:, 1].astype(int)) and np.array_equal(L["j"], ref[:, 2].astype(int))
+    rel = np.abs(L["t"] - ref[:, 0]) / (1.0 + ref[:, 0])
+    assert rel[:100].max() < 1e-10 and rel.max() < 1e-6
+
+
+# ------------------------------------------------------------------------------------ collapse guard
+def _three_in_a_row(alpha, delta):
+    pos = [[5.0, 5.0], [6.5, 5.0], [8.0, 5.0]]
+    vel = [[1.0, 0.0], [0.0, 0.0], [-1.0, 0.0]]
+    return EventDrivenMD(pos, vel, 20.0, alpha=alpha, delta=delta)
+
+
+def test_inelastic_collapse_is_caught_with_a_clear_error():
+    """Three disks in a row with alpha below 7 - 4 sqrt(3) collapse (infinitely many collisions in finite
+    time) when Delta = 0."""
+    e = _three_in_a_row(0.05, 0.0)
+    with pytest.raises(InelasticCollapseError, match="inelastic collapse"):
+        e.run(10.0)
+    assert e.n_collisions >= config.MD_COLLAPSE_COUNT
+
+
+def test_delta_prevents_collapse():
+    e = _three_in_a_row(0.05, 0.05)
+    e.run(10.0)
+    assert 0 < e.n_collisions < 50 and e.time == pytest.approx(10.0)
+
+
+# ------------------------------------------------------------------------------------ state, time, input
+def test_state_round_trip_continues_bit_for_bit(dim):
+    a = engine(200, 0.3, dim, 0.8, 0.2)
+    a.run(3.0)
+    b = EventDrivenMD.from_state(a.state())
+    a.run(5.0)
+    b.run(5.0)
+    for k in EventDrivenMD._STATE_ARRAYS:
+        assert np.array_equal(getattr(a, k), getattr(b, k)), k
+
+
+def test_clock_renormalisation_keeps_absolute_time():
+    e = engine(100, 0.2, 2)
+    for _ in range(500):
+        e.run(0.01)
+    assert e.time == pytest.approx(5.0, rel=0, abs=1e-12)
+    assert e.F[K.F_T] == 0.0 and np.all(e.R[:, K.TL] == 0.0)
+    assert e.counters["renormalisations"] >= 500
+
+
+def test_unwrapped_positions_follow_free_flight():
+    pos = np.array([[1.0, 1.0], [5.0, 2.5]])
+    vel = np.array([[3.0, -0.5], [0.0, 0.0]])
+    e = EventDrivenMD(pos, vel, [7.0, 8.0])
+    e.run(10.0)  # particle 0 wraps four times in x and once in y, never closer than 1.5 to particle 1 in y
+    np.testing.assert_allclose(e.unwrapped_positions()[0], pos[0] + 10.0 * vel[0], atol=1e-12)
+    assert np.all((e.positions >= 0) & (e.positions < e.box))
+    assert e.n_collisions == 0
+
+
+@pytest.mark.parametrize("kw,name", [
+    (dict(box=1.5), "box"), (dict(alpha=0.0), "alpha"), (dict(delta=-1.0), "delta"), (dict(sigma=0.0), "sigma"),
+])
+def test_bad_input_names_the_parameter(kw, name):
+    base = dict(positions=[[1.0, 1.0], [3.0, 3.0]], velocities=[[0.0, 0.0], [1.0, 0.0]], box=10.0)
+    base.update(kw)
+    with pytest.raises(ValueError, match=name):
+        EventDrivenMD(**base)
+
+
+def test_overlapping_input_is_rejected():
+    with pytest.raises(ValueError, match="overlap"):
+        EventDrivenMD([[1.0, 1.0], [1.5, 1.0]], [[0.0, 0.0], [0.0, 0.0]], 10.0)
