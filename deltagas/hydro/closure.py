@@ -1,0 +1,328 @@
+"""Constitutive closure of the balance equations (2.17)-(2.19): local n, T -> eta, kappa, mu, zeta^(0), zeta_1.
+
+The Navier-Stokes fluxes (2.26)-(2.27) and the cooling rate zeta = zeta^(0) + zeta_1 div u (3.1) have
+coefficients that depend on the local fields only through n, T and the local reduced speed
+Delta* = Delta (m / 2T)^(1/2) (ap1.9).  From the normal solutions of :func:`deltagas.normal_solutions`
+(reduced functions of Delta*) the dimensional values are (k_B = 1)
+
+* eta   = eta_bar(Delta*) eta0(T)                         (2.31), (2.32)
+* kappa = kappa_bar(Delta*) kappa0(T)                     (2.31), (2.33)
+* mu    = T kappa0(T) mu_bar(Delta*) / n                  (2.31)
+* zeta^(0) = n sigma^(d-1) v0(T) zeta0_bar(Delta*, a2(Delta*))      (2.34), (ap1.13)
+* zeta_1 = zeta1_bar(Delta*, a2) b2(Delta*)  (dimensionless)        (3.1), (ap3.4)
+
+and the temperature derivative of the cooling rate, needed by the linear theory and the time-step
+control, is T d zeta^(0)/dT = n sigma^(d-1) v0 [zeta0_bar/2 - (Delta*/2) d zeta0_bar/d Delta*], the
+Delta*-derivative taken along a2(Delta*) (reading R3 of docs/seed-readings.md).  Since zeta^(0) is
+proportional to n, n d zeta^(0)/dn = zeta^(0): zero at the homogeneous steady state.
+
+Where the closure is trusted
+----------------------------
+The normal solutions are identified to round-off on the cooling branch (Delta* < Delta*_st, a gas
+hotter than the steady state) and near Delta*_st, but not far up the heating branch (a gas much colder
+than T_st), where their identification uncertainty grows without bound (docs/normal-solutions.md).
+:class:`Closure` computes, once per (alpha, d, formulas, method, tolerance), the *identified range*
+[Delta*_lo, Delta*_hi]: the largest interval around Delta*_st on which every coefficient's uncertainty,
+scaled by the quantity it competes with in the equations, stays below ``tolerance``:
+
+=========  ==================================================================
+eta_bar    |eta_bar|                      (the viscous stress)
+kappa_bar  |kappa_bar|                    (the Fourier heat flux)
+mu_bar     |kappa_bar|                    (mu_bar grad n competes with kappa_bar grad T)
+zeta_1     2/d                            (zeta_1 div u adds to the 2/d of the pressure work)
+zeta0_bar  |zeta0_bar| + |Delta* zeta0_bar'| (the cooling rate and its T derivative)
+=========  ==================================================================
+
+Outside it the policy ``out_of_range`` applies: ``"error"`` (default) raises
+:class:`ClosureRangeError` naming the temperature; ``"warn"`` warns once and uses the continuation
+values of the normal solutions.  Beyond ``delta_star_max`` (where no normal solution was built) the
+closure always refuses.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from .. import config
+from .._results import ResultMixin
+from .._validation import check_formulas, check_positive
+from .._version import __version__
+from ..frequencies import _zeta1_bar
+from ..model import DeltaModel
+from ..sonine import _pref, _zeta0_bar, _zeta0_bar_da2, _zeta0_bar_dlnx
+from ..transport import normal_solutions
+
+OUT_OF_RANGE_POLICIES = ("error", "warn")
+
+
+class ClosureRangeError(ValueError):
+    """The local Delta* (i.e. the temperature) left the range where the transport coefficients are
+    identified."""
+
+
+# ------------------------------------------------------------------------------ reduced units
+def viscosity_unit(dim: int) -> float:
+    """c_eta = eta0 sigma^(d-1) / (m v0) = (d+2) / (8 sqrt(2) pi^((d-1)/2) / Gamma(d/2)), from (2.32).
+
+    eta / (m n v0 l) = c_eta eta_bar with l = 1/(n sigma^(d-1)) (kinematic viscosity in l v0);
+    d = 2: 1/(2 sqrt(2 pi)) = 0.19947, d = 3: 5/(16 sqrt(2 pi)) = 0.12467 (the hard-disk/sphere values).
+    """
+    return (dim + 2) / (8.0 * math.sqrt(2.0) * _pref(dim))
+
+
+def conductivity_unit(dim: int) -> float:
+    """c_kappa = kappa0 sigma^(d-1) / v0 = d (d+2)^2 / (16 sqrt(2) (d-1) pi^((d-1)/2)/Gamma(d/2)), from (2.33).
+
+    d = 2: 2/sqrt(2 pi) = 0.79788, d = 3: 75/(64 sqrt(2 pi)) = 0.46750.
+    """
+    return dim * (dim + 2) ** 2 / (16.0 * math.sqrt(2.0) * (dim - 1) * _pref(dim))
+
+
+def mean_free_path_ratio(dim: int) -> float:
+    """Elastic Boltzmann mean free path in units of l = 1/(n sigma^(d-1)): 1/(sqrt(2) S_{d-1}) with the
+    collision cross-section S_{d-1} = pi^((d-1)/2)/Gamma((d+1)/2) sigma^(d-1) (d = 2: 0.3536, d = 3: 0.2251)."""
+    return 1.0 / (math.sqrt(2.0) * math.pi ** ((dim - 1) / 2) / math.gamma((dim + 1) / 2))
+
+
+# ------------------------------------------------------------------------- identified range
+@dataclass(frozen=True)
+class IdentifiedRange:
+    """Delta* interval on which the closure is trusted, and what ends it."""
+
+    delta_star_lo: float
+    delta_star_hi: float
+    delta_star_st: float
+    limited_by: str  # the coefficient whose uncertainty ends the range above Delta*_st
+    tolerance: float
+
+    def contains(self, delta_star) -> np.ndarray:
+        x = np.asarray(delta_star, dtype=float)
+        return (x >= self.delta_star_lo) & (x <= self.delta_star_hi)
+
+
+def _scaled_uncertainty(sols, x):
+    """Per-coefficient uncertainty divided by the quantity it competes with (module docstring)."""
+    al, d = sols.alpha, sols.dim
+    a2 = sols.a2(x)
+    ua2 = sols.a2.uncertainty(x)
+    eta, kap = sols.eta(x), sols.kappa(x)
+    z0 = _zeta0_bar(al, x, a2, d)
+    z0s = _zeta0_bar_dlnx(al, x, a2, d) + _zeta0_bar_da2(al, x, d) * sols.a2.derivative_s(x)
+    zb1 = _zeta1_bar(al, x, a2, d)
+    tiny = 1e-300
+    out = {
+        "eta": sols.eta.uncertainty(x) / np.maximum(np.abs(eta), tiny),
+        "kappa": sols.kappa.uncertainty(x) / np.maximum(np.abs(kap), tiny),
+        "mu": sols.mu.uncertainty(x) / np.maximum(np.abs(kap), tiny),
+        "zeta1": np.abs(zb1) * sols.b2.uncertainty(x) / (2.0 / d),
+        "zeta0": np.abs(_zeta0_bar_da2(al, x, d)) * ua2 / np.maximum(np.abs(z0) + np.abs(z0s), 1e-12),
+    }
+    return out
+
+
+@lru_cache(maxsize=64)
+def identified_range(alpha, dim, formulas, method, tolerance, delta_star_max) -> IdentifiedRange:
+    """The identified range of the closure (module docstring), by a scan on a fine log grid."""
+    sols = normal_solutions(alpha, dim, formulas, method, delta_star_max)
+    x_st = sols.delta_star_st
+    x_max = sols.x_max
+    x_min = config.DELTA_STAR_MIN
+    # above the steady state (or above 0 for alpha = 1): first point where a scaled uncertainty exceeds tol
+    start = max(x_st, x_min)
+    xs = start * np.exp(np.linspace(0.0, math.log(x_max / start), 6001))
+    unc = _scaled_uncertainty(sols, xs)
+    worst = np.max(np.vstack(list(unc.values())), axis=0)
+    bad = np.nonzero(worst > tolerance)[0]
+    if bad.size:
+        i = int(bad[0])
+        hi = float(xs[max(i - 1, 0)])
+        limited = max(unc, key=lambda k: unc[k][i])
+    else:
+        hi, limited = float(x_max), "delta_star_max"
+    if hi <= x_st:
+        hi, limited = x_st, limited
+    # below: the cooling branch (regular, normally identified to round-off)
+    lo = 0.0
+    if x_st > x_min:
+        xb = np.geomspace(x_min, x_st, 3001)
+        ub = np.max(np.vstack(list(_scaled_uncertainty(sols, xb).values())), axis=0)
+        badb = np.nonzero(ub > tolerance)[0]
+        if badb.size:
+            lo = float(xb[min(int(badb[-1]) + 1, xb.size - 1)])
+    return IdentifiedRange(lo, hi, float(x_st), limited, float(tolerance))
+
+
+# ---------------------------------------------------------------------------------- values
+@dataclass
+class ClosureValues(ResultMixin):
+    """Dimensional coefficients at (n, T) (arrays of the broadcast shape of the inputs).
+
+    ``eta`` (shear viscosity), ``kappa`` (thermal conductivity), ``mu`` (diffusive heat conductivity,
+    J_q = -kappa grad T - mu grad n), ``zeta0`` (zeroth-order cooling rate, negative = heating),
+    ``T_dzeta0_dT`` (T d zeta^(0)/dT at fixed n), ``zeta1`` (Euler coefficient of (3.1), dimensionless),
+    ``delta_star`` (the local Delta*)."""
+
+    delta_star: np.ndarray
+    eta: np.ndarray
+    kappa: np.ndarray
+    mu: np.ndarray
+    zeta0: np.ndarray
+    T_dzeta0_dT: np.ndarray
+    zeta1: np.ndarray
+    version: str = __version__
+
+
+class Closure:
+    """The closure for one model (cached normal solutions, vectorised evaluation, range policy).
+
+    Parameters
+    ----------
+    model : DeltaModel
+        alpha, Delta, d, sigma, m.
+    formulas : {"verified", "seed"}
+        Closed forms of the collision frequencies (docs/seed-readings.md).
+    method : {"robust", "paper"}
+        Identification of the normal solutions.
+    tolerance : float, default :data:`deltagas.config.HYDRO_CLOSURE_TOLERANCE`
+        Largest scaled identification uncertainty accepted (module docstring).
+    out_of_range : {"error", "warn"}, default :data:`deltagas.config.HYDRO_OUT_OF_RANGE`
+        What to do where the local Delta* leaves the identified range.
+
+    Examples
+    --------
+    >>> from deltagas import DeltaModel
+    >>> c = Closure(DeltaModel(0.9, delta=1.0))
+    >>> v = c(density=0.01, temperature=c.steady_temperature)     # doctest: +SKIP
+    >>> abs(v.zeta0) < 1e-12                                        # doctest: +SKIP
+    True
+    """
+
+    def __init__(self, model: DeltaModel, formulas: str | None = None, method: str = "robust",
+                 tolerance: float | None = None, out_of_range: str | None = None,
+                 delta_star_max: float | None = None):
+        if not isinstance(model, DeltaModel):
+            raise ValueError(f"model must be a DeltaModel, got {type(model).__name__}")
+        self.model = model
+        self.formulas = check_formulas(formulas)
+        self.method = method
+        self.tolerance = check_positive(config.HYDRO_CLOSURE_TOLERANCE if tolerance is None else tolerance,
+                                        "closure tolerance")
+        policy = config.HYDRO_OUT_OF_RANGE if out_of_range is None else out_of_range
+        if policy not in OUT_OF_RANGE_POLICIES:
+            raise ValueError(f"out_of_range must be one of {OUT_OF_RANGE_POLICIES}, got {policy!r}")
+        self.out_of_range = policy
+        self.delta_star_max = float(config.DELTA_STAR_MAX if delta_star_max is None else delta_star_max)
+        self.solutions = normal_solutions(model.alpha, model.dim, self.formulas, method, self.delta_star_max)
+        self.range = identified_range(model.alpha, model.dim, self.formulas, method, self.tolerance,
+                                      self.delta_star_max)
+        self._warned = False
+        self.out_of_range_count = 0
+
+    def __repr__(self):
+        r = self.range
+        return (f"<Closure alpha={self.model.alpha:g} delta={self.model.delta:g} d={self.model.dim} "
+                f"{self.formulas}/{self.method}: Delta* in [{r.delta_star_lo:.4g}, {r.delta_star_hi:.4g}] "
+                f"(steady {r.delta_star_st:.6g}, limited by {r.limited_by})>")
+
+    # --- the model's reference temperatures ------------------------------------------------------
+    @property
+    def delta_star_st(self) -> float:
+        return self.range.delta_star_st
+
+    @property
+    def steady_temperature(self) -> float:
+        """T_st = m Delta^2 / (2 Delta*_st^2) (4.1); inf for alpha = 1 or Delta = 0 (no steady state)."""
+        x = self.delta_star_st
+        if x == 0.0 or self.model.delta == 0.0:
+            return math.inf
+        return 0.5 * self.model.mass * (self.model.delta / x) ** 2
+
+    @property
+    def temperature_range(self) -> tuple[float, float]:
+        """(T_min, T_max) corresponding to the identified Delta* range (T_max = inf when Delta*_lo = 0)."""
+        if self.model.delta == 0.0:
+            return (0.0, math.inf)
+        m, D = self.model.mass, self.model.delta
+        lo, hi = self.range.delta_star_lo, self.range.delta_star_hi
+        return (0.5 * m * (D / hi) ** 2, math.inf if lo == 0.0 else 0.5 * m * (D / lo) ** 2)
+
+    # --- range policy ---------------------------------------------------------------------------
+    def check(self, delta_star, where: str = "") -> np.ndarray:
+        """Apply the range policy to an array of Delta*; returns the mask of out-of-range points."""
+        x = np.asarray(delta_star, dtype=float)
+        if not np.all(np.isfinite(x)):
+            raise ClosureRangeError(f"temperature is not finite{where}: Delta* = {x[~np.isfinite(x)].ravel()[0]}")
+        if np.any(x > self.delta_star_max):
+            raise ClosureRangeError(
+                f"temperature too low{where}: Delta* = {np.max(x):.4g} exceeds delta_star_max = "
+                f"{self.delta_star_max:g}, beyond which no normal solution is built")
+        bad = ~self.range.contains(x)
+        if np.any(bad):
+            self.out_of_range_count += int(np.count_nonzero(bad))
+            xb = float(np.max(x[bad])) if np.any(x[bad] > self.range.delta_star_hi) else float(np.min(x[bad]))
+            msg = (f"temperature{where} leaves the range where the transport coefficients are identified: "
+                   f"Delta* = {xb:.6g} outside [{self.range.delta_star_lo:.6g}, {self.range.delta_star_hi:.6g}] "
+                   f"(T/T_st = {(self.delta_star_st / xb) ** 2 if xb > 0 else math.inf:.4g}; "
+                   f"{self.range.limited_by} uncertainty > {self.tolerance:g})")
+            if self.out_of_range == "error":
+                raise ClosureRangeError(msg + "; set numerics.out_of_range = 'warn' to continue anyway")
+            if not self._warned:
+                warnings.warn(msg + "; continuing with the continuation of the normal solutions",
+                              RuntimeWarning, stacklevel=3)
+                self._warned = True
+        return bad
+
+    # --- reduced values -------------------------------------------------------------------------
+    def reduced(self, delta_star, check: bool = True, where: str = "") -> dict:
+        """Reduced coefficients at Delta* (array): a2, eta (eta_bar), kappa, mu (mu_bar), zeta0 (zeta0_bar),
+        zeta0_s (Delta* d zeta0_bar/d Delta* along a2), zeta1."""
+        x = np.asarray(delta_star, dtype=float)
+        if check:
+            self.check(x, where)
+        s = self.solutions
+        al, d = self.model.alpha, self.model.dim
+        a2 = s.a2(x)
+        a2s = s.a2.derivative_s(x)
+        b2 = s.b2(x)
+        return {
+            "a2": a2,
+            "eta": s.eta(x),
+            "kappa": s.kappa(x),
+            "mu": s.mu(x),
+            "zeta0": _zeta0_bar(al, x, a2, d),  # (ap1.13), (2.34)
+            "zeta0_s": _zeta0_bar_dlnx(al, x, a2, d) + _zeta0_bar_da2(al, x, d) * a2s,  # reading R3
+            "zeta1": _zeta1_bar(al, x, a2, d) * b2,  # (ap3.4)
+        }
+
+    # --- dimensional values ---------------------------------------------------------------------
+    def __call__(self, density, temperature, check: bool = True) -> ClosureValues:
+        """Dimensional eta, kappa, mu, zeta^(0), T dzeta^(0)/dT, zeta_1 at local (n, T) (broadcast arrays)."""
+        n = np.asarray(density, dtype=float)
+        T = np.asarray(temperature, dtype=float)
+        if np.any(~np.isfinite(n)) or np.any(n <= 0):
+            raise ValueError("density must be finite and > 0")
+        if np.any(~np.isfinite(T)) or np.any(T <= 0):
+            raise ValueError("temperature must be finite and > 0")
+        n, T = np.broadcast_arrays(n, T)
+        m, sig, d = self.model.mass, self.model.sigma, self.model.dim
+        x = self.model.delta_star(T)
+        r = self.reduced(x, check)
+        v0 = np.sqrt(2.0 * T / m)
+        sq = np.sqrt(T)  # eta0, kappa0 ~ T^(1/2)
+        e0 = (2 + d) / 8.0 / _pref(d) * math.sqrt(m) * sig ** (-(d - 1)) * sq  # (2.32)
+        k0 = d * (d + 2) ** 2 / (16.0 * (d - 1)) / _pref(d) / math.sqrt(m) * sig ** (-(d - 1)) * sq  # (2.33)
+        nu = n * sig ** (d - 1) * v0  # (2.34)
+        return ClosureValues(
+            delta_star=x,
+            eta=r["eta"] * e0,  # (2.31)
+            kappa=r["kappa"] * k0,  # (2.31)
+            mu=T * k0 * r["mu"] / n,  # (2.31)
+            zeta0=nu * r["zeta0"],  # (2.34)
+            T_dzeta0_dT=nu * (0.5 * r["zeta0"] - 0.5 * r["zeta0_s"]),
+            zeta1=r["zeta1"],  # (3.1)
+        )
