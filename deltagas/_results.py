@@ -37,6 +37,39 @@ class ResultMixin:
     def as_dict(self) -> dict:
         return jsonable(self)
 
+    @classmethod
+    def from_dict(cls, d: dict):
+        """Rebuild a result from its ``as_dict()`` (e.g. a JSON record): fields annotated ``np.ndarray``
+        become float arrays (``None`` -> NaN), ``MeanErr`` fields MeanErr objects, nested result lists stay
+        as read.  Keys that are not fields are ignored; a missing field without default raises
+        ``ValueError`` naming it."""
+        from dataclasses import MISSING
+
+        from .stats import MeanErr
+
+        if not is_dataclass(cls):
+            raise TypeError(f"{cls.__name__} is not a dataclass")
+        kw = {}
+        for f in fields(cls):
+            if f.name.startswith("_"):
+                continue
+            if f.name not in d:
+                if f.default is MISSING and f.default_factory is MISSING:
+                    raise ValueError(f"{cls.__name__}.from_dict: missing field {f.name!r}")
+                continue
+            v, ann = d[f.name], str(f.type)
+            if "ndarray" in ann and v is not None:
+                v = np.asarray(v, dtype=float)
+            elif ann.startswith("MeanErr") and isinstance(v, dict):
+                v = MeanErr(float("nan") if v["mean"] is None else v["mean"],
+                            float("nan") if v["err"] is None else v["err"], v.get("n", 0))
+            elif ann == "float" and v is None:
+                v = float("nan")
+            elif ann == "tuple" and isinstance(v, list):
+                v = tuple(v)
+            kw[f.name] = v
+        return cls(**kw)
+
     def to_json(self, **kw) -> str:
         return json.dumps(self.as_dict(), **({"indent": 2} | kw))
 

@@ -135,7 +135,7 @@ def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        args.func(args)
+        rc = args.func(args)  # None, or an exit status (e.g. validate: 1 when a criterion fails)
     except ValueError as exc:
         msg = str(exc).splitlines()[0] if str(exc) else exc.__class__.__name__
         print(f"deltagas: error: {msg}", file=sys.stderr)
@@ -143,7 +143,7 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:  # pragma: no cover
         print("deltagas: interrupted", file=sys.stderr)
         return 130
-    return 0
+    return int(rc or 0)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -140,6 +140,8 @@ MD_BLOCKS = 16
 #: that ends the fit window.
 MD_VISC_MODES = (1, 2, 3, 4)
 MD_VISC_DECAYS = 100
+#: Blocks of the viscosity error analysis (each block must span >= 8 decay times: MD_VISC_DECAYS / 8 at most).
+MD_VISC_BLOCKS = 10
 MD_VISC_SAMPLES_PER_DECAY = 20
 MD_VISC_FIT_LEVEL = 0.2
 # (tunables of the MD engine go here)

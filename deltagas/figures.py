@@ -23,7 +23,7 @@ from . import config
 from ._results import ResultMixin
 from ._validation import check_dim
 from ._version import __version__
-from .io import atomic_path, run_record, write_csv, write_json, atomic_write_text
+from .io import atomic_write_text, pyplot, run_record, save_figure, write_csv, write_json
 from .claims import claims_markdown
 from .steady import alpha_scan, markdown_table, steady_table
 from .transport import coefficient_trajectory, normal_solutions
@@ -157,10 +157,7 @@ def _same(a: list[Series], b: list[Series]) -> bool:
 
 
 def _plot(name, series, out_dir, formats):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     coef, kind, caption = FIGURES[name]
     panels = list(dict.fromkeys(s.panel for s in series))
@@ -200,14 +197,7 @@ def _plot(name, series, out_dir, formats):
     axes[0][0].set_ylabel(label)
     fig.suptitle(f"Fig. {name[3:]}: {caption}", fontsize=9 if len(panels) > 1 else 8)
     fig.tight_layout()
-    paths = []
-    for fmt in formats:
-        path = Path(out_dir) / f"{name}.{fmt}"
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, format=fmt, dpi=150)
-        paths.append(path)
-    plt.close(fig)
-    return paths
+    return save_figure(fig, Path(out_dir) / name, formats)
 
 
 def write_figure_csv(name, series, out_dir) -> Path:

@@ -40,6 +40,30 @@ def atomic_write_text(path, text: str) -> Path:
     return Path(path)
 
 
+def pyplot():
+    """matplotlib.pyplot on the non-interactive Agg backend (figures are only ever written to files)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def save_figure(fig, path, formats=None, dpi=150, close=True) -> list[Path]:
+    """Write ``fig`` atomically.  With ``formats`` (e.g. ``("png", "pdf")``), ``path`` is a folder/name
+    stem and one file per format is written; without, the format is the suffix of ``path``.  Returns the
+    files written."""
+    path = Path(path)
+    targets = [path.with_name(f"{path.name}.{fmt}") for fmt in formats] if formats else [path]
+    for target in targets:
+        with atomic_path(target) as tmp:
+            fig.savefig(tmp, format=target.suffix.lstrip(".") or "png", dpi=dpi)
+    if close:
+        pyplot().close(fig)
+    return targets
+
+
 def write_json(path, obj) -> Path:
     return atomic_write_text(path, json.dumps(jsonable(obj), indent=2) + "\n")
 

@@ -55,9 +55,11 @@ def block_scan(samples, min_blocks: int = 4):
     return np.array(lengths), np.array(errs)
 
 
-def combine(estimates) -> MeanErr:
+def combine(estimates, inflate: bool = False) -> MeanErr:
     """Combine independent estimates (e.g. replicas with different seeds): inverse-variance weighted
-    mean; if any error is zero, the plain mean of the replicas with their scatter."""
+    mean; if any error is zero, the plain mean of the replicas with their scatter.  With ``inflate``, the
+    error is multiplied by sqrt(chi^2/dof) of the estimates about their mean when that exceeds 1 (the
+    estimates disagree by more than their error bars say: the PDG scale factor)."""
     est = list(estimates)
     if not est:
         raise ValueError("no estimates to combine")
@@ -65,6 +67,11 @@ def combine(estimates) -> MeanErr:
     s = np.array([e.err for e in est])
     if np.all(s > 0):
         w = 1.0 / s**2
-        return MeanErr(float(np.sum(w * m) / np.sum(w)), float(1.0 / math.sqrt(np.sum(w))), sum(e.n for e in est))
+        mean = float(np.sum(w * m) / np.sum(w))
+        err = float(1.0 / math.sqrt(np.sum(w)))
+        if inflate and m.size > 1:
+            chi2 = float(np.sum(w * (m - mean) ** 2)) / (m.size - 1)
+            err *= max(1.0, math.sqrt(chi2))
+        return MeanErr(mean, err, sum(e.n for e in est))
     err = float(m.std(ddof=1) / math.sqrt(m.size)) if m.size > 1 else 0.0
     return MeanErr(float(m.mean()), err, m.size)

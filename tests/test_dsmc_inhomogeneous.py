@@ -88,6 +88,22 @@ def test_extrapolation_design_and_fit():
     assert "extrapolated" in res.table()
 
 
+def test_extrapolation_in_k_only_is_the_two_point_line():
+    """Two k's at one requested cell width: the widths used, L/n_cells, differ (0.2493 l and 0.2513 l here),
+    but only the k slope may be fitted (a 3-parameter fit to 2 points was singular)."""
+    res = viscosity(1.0, k_ls=(0.3, 0.5), cells=(0.25,), dts=(0.1,), replicas=6, kicks=1, delta=0.0, seed=5)
+    assert set(res.coefficients["decay"]) == {"k_l^2"}
+    (r1, r2) = sorted(res.runs, key=lambda r: r.k_l)
+    assert r1.cell != r2.cell
+    x1, x2, y1, y2 = r1.k_l**2, r2.k_l**2, r1.eta_bar.mean, r2.eta_bar.mean
+    assert res.eta_bar.mean == pytest.approx((y1 * x2 - y2 * x1) / (x2 - x1), rel=1e-12)
+    with pytest.raises(ValueError, match="design points"):
+        from deltagas.dsmc import extrapolate
+
+        # two runs that vary k and the cell: three parameters
+        extrapolate([r1, r2.__class__(**{**r2.__dict__, "parameters": {**r2.parameters, "cell_asked": 0.5}})])
+
+
 def test_shear_resume_is_bit_identical(tmp_path):
     kw = dict(alpha=1.0, k_l=0.5, delta=0.0, replicas=3, kicks=2, seed=8, per_cell=10, chunk_steps=40)
     ref = shear_wave(**kw)

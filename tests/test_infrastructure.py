@@ -89,3 +89,9 @@ def test_combine_replicas():
     c = combine([MeanErr(1.0, 0.1, 8), MeanErr(1.2, 0.1, 8)])
     assert c.mean == pytest.approx(1.1) and c.err == pytest.approx(0.1 / math.sqrt(2)) and c.n == 16
     assert json.loads(c.to_json())["mean"] == pytest.approx(1.1)
+    # 2 sigma_combined apart each side: chi^2/dof = (1^2 + 1^2) / 1 = 2 -> error scaled by sqrt(2)
+    c2 = combine([MeanErr(1.0, 0.1, 8), MeanErr(1.2, 0.1, 8)], inflate=True)
+    assert c2.mean == pytest.approx(1.1) and c2.err == pytest.approx(0.1)
+    # consistent estimates are not inflated
+    c3 = combine([MeanErr(1.0, 0.1, 8), MeanErr(1.01, 0.1, 8)], inflate=True)
+    assert c3.err == pytest.approx(0.1 / math.sqrt(2))

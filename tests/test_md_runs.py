@@ -178,3 +178,11 @@ def test_cli_md_collapse_is_a_clear_error(md_cli, capsys, monkeypatch):
     monkeypatch.setattr(runs, "run_steady", collapse)
     rc, out, err = md_cli(capsys, "md", "steady", "--alpha", "0.9", "--phi", "0.1", "--n", "100")
     assert rc == 2 and "inelastic collapse" in err and len(err.strip().splitlines()) == 1
+
+
+def test_viscosity_defaults_are_consistent():
+    """The default run length must give every block >= 8 decay times (run_viscosity refuses otherwise)."""
+    from deltagas import config
+
+    assert config.MD_VISC_DECAYS / config.MD_VISC_BLOCKS >= 8
+    assert config.MD_VISC_DECAYS * config.MD_VISC_SAMPLES_PER_DECAY >= 2 * config.MD_VISC_BLOCKS

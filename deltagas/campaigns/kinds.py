@@ -3,14 +3,31 @@
 A kind maps to a top-level function ``f(params: dict, seed: int) -> dict`` (importable by worker processes),
 registered by name.  :func:`run_job` is the task that executors and Dask workers run.
 
-Built-in kinds: ``theory.steady`` and the simulation kinds of :mod:`deltagas.dsmc` / :mod:`deltagas.md`
-where those are installed (see :data:`KINDS`); ``test.echo`` and ``test.crash_once`` exist for the fault
-tests (deterministic numbers; a process that dies the first time).
+Built-in kinds (see :data:`KINDS`; the parameters are the keywords of the function named):
+
+=================  =====================================  ===========================================
+kind               runs                                   required parameters
+=================  =====================================  ===========================================
+theory.steady      :func:`deltagas.steady_state`          alpha
+dsmc.steady        :func:`deltagas.dsmc.steady`           alpha
+dsmc.relax         :func:`deltagas.dsmc.relax`            alpha, t0_ratio
+dsmc.viscosity     :func:`deltagas.dsmc.shear_wave`       alpha (one design point k_l, cell, dt)
+md.steady          :func:`deltagas.md.run_steady`         alpha, phi, n
+md.viscosity       :func:`deltagas.md.run_viscosity`      alpha, phi, n
+=================  =====================================  ===========================================
+
+A simulation job runs on one thread (``threads=1``: a worker process per core is the parallelism of a
+sweep; results never depend on the thread count), without progress bars, seeded by the job's seed, and
+returns the result object's ``as_dict()`` (rebuild it with ``ResultClass.from_dict``).  Parameters are
+checked against the function's signature when the sweep is built (:func:`check_params`), so a typo fails
+before anything runs.  ``test.echo`` and ``test.crash_once`` exist for the fault tests (deterministic
+numbers; a process that dies the first time).
 """
 
 from __future__ import annotations
 
 import importlib
+import inspect
 import os
 import time
 from pathlib import Path
@@ -21,6 +38,11 @@ from .store import Job
 #: kind -> "module:function"
 KINDS: dict[str, str] = {
     "theory.steady": "deltagas.campaigns.kinds:theory_steady",
+    "dsmc.steady": "deltagas.campaigns.kinds:dsmc_steady",
+    "dsmc.relax": "deltagas.campaigns.kinds:dsmc_relax",
+    "dsmc.viscosity": "deltagas.campaigns.kinds:dsmc_viscosity",
+    "md.steady": "deltagas.campaigns.kinds:md_steady",
+    "md.viscosity": "deltagas.campaigns.kinds:md_viscosity",
     "test.echo": "deltagas.campaigns.kinds:test_echo",
     "test.crash_once": "deltagas.campaigns.kinds:test_crash_once",
 }
@@ -41,6 +63,29 @@ def resolve(kind: str):
     return getattr(importlib.import_module(mod), fn)
 
 
+def check_params(kind: str, params: dict) -> None:
+    """Raise ValueError if ``params`` cannot be passed to ``kind`` (unknown names, missing required ones).
+    Kinds without a declared target function (``fn.target``) accept anything."""
+    fn = resolve(kind)
+    path = getattr(fn, "target", None)
+    if path is None:
+        return
+    mod, name = path.split(":")
+    target = getattr(importlib.import_module(mod), name)
+    sig = inspect.signature(target)
+    fixed = set(getattr(fn, "fixed", ()))
+    allowed = [n for n, p in sig.parameters.items() if not n.startswith("_") and n not in fixed
+               and p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
+    unknown = sorted(set(params) - set(allowed))
+    if unknown:
+        raise ValueError(f"job kind {kind!r} has no parameter(s) {', '.join(map(repr, unknown))}; "
+                         f"it takes: {', '.join(allowed)}")
+    missing = [n for n, p in sig.parameters.items() if p.default is p.empty and n not in fixed
+               and p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY) and n not in params]
+    if missing:
+        raise ValueError(f"job kind {kind!r} needs parameter(s) {', '.join(map(repr, missing))}")
+
+
 def run_job(job: Job, kinds: dict | None = None):
     """Run one job (in a worker): returns (results, timings)."""
     if kinds:  # registrations made in the submitting process
@@ -52,6 +97,59 @@ def run_job(job: Job, kinds: dict | None = None):
 
 
 # ----------------------------------------------------------------------------------- built-ins
+def _simulation(path: str, fixed=("seed", "progress", "threads")):
+    """Declare that a kind calls ``path`` (``module:function``, imported only when checked) with the job's
+    parameters; ``fixed`` are the keywords the kind sets itself (seed, one thread, no progress)."""
+    def wrap(fn):
+        fn.target = path
+        fn.fixed = fixed
+        return fn
+    return wrap
+
+
+@_simulation("deltagas.dsmc:steady")
+def dsmc_steady(params: dict, seed: int) -> dict:
+    """DSMC homogeneous steady state (:class:`deltagas.dsmc.SteadyResult` as a dict)."""
+    from .. import dsmc
+
+    return dsmc.steady(**params, seed=seed, progress=False, threads=1).as_dict()
+
+
+@_simulation("deltagas.dsmc:relax", fixed=("seed", "progress", "threads", "normal"))
+def dsmc_relax(params: dict, seed: int) -> dict:
+    """DSMC relaxation from T0 = t0_ratio T_st (:class:`deltagas.dsmc.RelaxResult` as a dict, with the
+    per-replica series that :func:`deltagas.dsmc.collapse` bins)."""
+    from .. import dsmc
+
+    return dsmc.relax(**params, seed=seed, progress=False, threads=1).as_dict()
+
+
+@_simulation("deltagas.dsmc:shear_wave")
+def dsmc_viscosity(params: dict, seed: int) -> dict:
+    """One shear-wave design point (:class:`deltagas.dsmc.ShearWaveRun` as a dict); combine several with
+    :func:`deltagas.dsmc.extrapolate`."""
+    from .. import dsmc
+
+    return dsmc.shear_wave(**params, seed=seed, progress=False, threads=1).as_dict()
+
+
+@_simulation("deltagas.md:run_steady", fixed=("seed", "progress"))
+def md_steady(params: dict, seed: int) -> dict:
+    """Event-driven MD steady state (:class:`deltagas.md.MDSteadyResult` as a dict)."""
+    from .. import md
+
+    return md.run_steady(**params, seed=seed, progress=False).as_dict()
+
+
+@_simulation("deltagas.md:run_viscosity", fixed=("seed", "progress"))
+def md_viscosity(params: dict, seed: int) -> dict:
+    """Event-driven MD shear viscosity (:class:`deltagas.md.MDViscosityResult` as a dict)."""
+    from .. import md
+
+    return md.run_viscosity(**params, seed=seed, progress=False).as_dict()
+
+
+@_simulation("deltagas.steady:steady_state", fixed=())
 def theory_steady(params: dict, seed: int) -> dict:
     """The theory's steady state (no randomness; ``seed`` is ignored)."""
     from ..steady import steady_state

@@ -132,7 +132,8 @@ class Store:
     # --- the tidy table -----------------------------------------------------------------------------
     def table_rows(self) -> list[dict]:
         """One flat dict per record: ``kind``, ``seed``, ``id``, parameters as columns, results flattened
-        (``{"mean", "err"}`` objects become ``name`` and ``name_err``), timings, version."""
+        (``{"mean", "err"}`` objects become ``name`` and ``name_err``, nested dicts ``outer.inner``, short
+        lists JSON text; time series and other long lists are only in the record), timings, version."""
         rows = []
         for rec in self.all_records():
             row = {"id": rec["job"]["id"], "kind": rec["job"]["kind"], "seed": rec["job"]["seed"]}
@@ -157,6 +158,10 @@ class Store:
         return atomic_write_text(Path(path) if path else self.root / "table.csv", buf.getvalue())
 
 
+#: Lists up to this length are written into the table as JSON text; longer ones (series) are not.
+TABLE_MAX_LIST = 8
+
+
 def _flatten(d: dict, prefix: str = "") -> dict:
     out = {}
     for k, v in d.items():
@@ -167,7 +172,9 @@ def _flatten(d: dict, prefix: str = "") -> dict:
         elif isinstance(v, dict):
             out.update(_flatten(v, f"{name}."))
         elif isinstance(v, list):
-            out[name] = json.dumps(v)
+            if len(v) <= TABLE_MAX_LIST and not any(isinstance(x, (list, dict)) for x in v):
+                out[name] = json.dumps(v)  # short lists (fit windows, modes) as JSON text
+            # longer lists (time series, per-replica arrays) stay in the record only
         else:
             out[name] = v
     return out

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import itertools
+import multiprocessing as mp
 import os
 import time
 import tomllib
@@ -33,7 +34,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .._results import ResultMixin
-from .kinds import KINDS, resolve, run_job
+from .kinds import KINDS, check_params, resolve, run_job
 from .store import Job, Store
 
 SWEEP_KEYS = {"name", "kind", "seeds", "n_seeds", "store"}
@@ -59,6 +60,7 @@ class SweepSpec:
                 raise ValueError(f"parameter {k!r} is both fixed and on the grid")
         if not self.seeds or any(not isinstance(s, int) or s < 0 for s in self.seeds):
             raise ValueError(f"seeds must be non-negative integers, got {self.seeds!r}")
+        check_params(self.kind, {**self.parameters, **{k: v[0] for k, v in self.grid.items()}})
 
     def jobs(self) -> list[Job]:
         names = list(self.grid)
@@ -126,7 +128,8 @@ def run_sweep(spec, store=None, executor=None, *, max_workers: int | None = None
     store : Store or path, default ``spec.store_path``
     executor : concurrent.futures.Executor or dask.distributed.Client, optional
         Where jobs run.  Default: a local ``ProcessPoolExecutor`` with ``max_workers`` processes (all
-        cores), created and shut down here.  A Dask client is used as given (its cluster is the user's).
+        cores; started with "spawn", so a script calling this needs the usual ``if __name__ ==
+        "__main__":`` guard), created and shut down here.  A Dask client is used as given (its cluster is the user's).
     retries : int
         How many times a job lost with its worker (or raising) is run again before it counts as failed.
     progress : bool
@@ -167,7 +170,9 @@ def _run_futures(executor, todo, store, retries, kinds, failures, bar, max_worke
     pending = list(todo)
     retried = 0
     while pending:
-        pool = cf.ProcessPoolExecutor(max_workers or os.cpu_count()) if own else executor
+        # "spawn": a forked worker of a process that has run a parallel numba kernel (OpenMP) dies
+        pool = (cf.ProcessPoolExecutor(max_workers or os.cpu_count(), mp_context=mp.get_context("spawn"))
+                if own else executor)
         futs = {pool.submit(run_job, j, kinds): j for j in pending}
         pending = []
         broken = False

@@ -10,32 +10,13 @@ from pathlib import Path
 
 import numpy as np
 
-from ..io import atomic_path, write_csv
+from ..io import pyplot, save_figure, write_csv
 from ..steady import steady_state
 
 
 #: Shear viscosity of elastic hard disks from the Boltzmann equation beyond first Sonine, in units of (2.32)
 #: (the value quoted in issue 3, ~1.02); drawn for reference only.
 ELASTIC_ETA_BOLTZMANN_2D = 1.022
-
-
-def _savefig(fig, out_dir, name, formats):
-    paths = []
-    for fmt in formats:
-        path = Path(out_dir) / f"{name}.{fmt}"
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, format=fmt, dpi=150)
-        paths.append(path)
-    return paths
-
-
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
 
 
 def _me(x):
@@ -59,7 +40,7 @@ def dsmc_vs_theory(steady_points, viscosity_points=(), out_dir="results/dsmc", f
         DSMC shear viscosities eta_bar_st (extrapolated, or single runs) with their labels.
     Returns the list of files written (figures and ``dsmc_vs_theory.csv``).
     """
-    plt = _plt()
+    plt = pyplot()
     if alpha_grid is None:
         alpha_grid = np.linspace(0.3, 1.0, 71)
     th = [steady_state(a, dim) for a in alpha_grid]
@@ -124,8 +105,7 @@ def dsmc_vs_theory(steady_points, viscosity_points=(), out_dir="results/dsmc", f
                  fontsize=10)
     fig.tight_layout()
     out_dir = Path(out_dir)
-    files = _savefig(fig, out_dir, "dsmc_vs_theory", formats)
-    plt.close(fig)
+    files = save_figure(fig, Path(out_dir) / "dsmc_vs_theory", formats)
     files.append(write_csv(out_dir / "dsmc_vs_theory.csv", ["quantity", "series", "alpha", "value", "err"], rows))
     return files
 
@@ -135,7 +115,7 @@ def relax_collapse_figure(collapse, out_dir="results/dsmc", formats=("png", "pdf
     curve with error bars, and the theory's normal solution a2(Delta*)."""
     from ..transport import normal_solutions
 
-    plt = _plt()
+    plt = pyplot()
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11.5, 4.3))
     sols = normal_solutions(collapse.alpha, collapse.dim)
     for i, r in enumerate(collapse.runs):
@@ -169,8 +149,7 @@ def relax_collapse_figure(collapse, out_dir="results/dsmc", formats=("png", "pdf
     ax2.axhline(1, color="0.5", ls=":")
     fig.tight_layout()
     out_dir = Path(out_dir)
-    files = _savefig(fig, out_dir, name, formats)
-    plt.close(fig)
+    files = save_figure(fig, Path(out_dir) / name, formats)
     header, rows = collapse.csv_rows()
     files.append(write_csv(out_dir / f"{name}.csv", header, rows))
     return files
@@ -184,38 +163,35 @@ def viscosity_extrapolation_figure(rows, out_dir="results/dsmc", formats=("png",
     ``rows``: dicts with ``alpha``, ``eta_bar`` ({mean, err}), ``coefficients`` ({"decay": {name: (c, err)}})
     and ``runs`` (dicts with k_l, cell, dt, eta_bar) -- the star-design rows of scripts/dsmc_validate.py.
     """
-    plt = _plt()
-    fig, axes = plt.subplots(1, 3, figsize=(14, 4.2), sharey=False)
+    plt = pyplot()
+    arms = [(var, key, lab) for var, key, lab in (
+        ("k_l", "k_l^2", r"$(k\ell)^2$"), ("cell", "cell^2", r"$(\Delta x/\ell)^2$"),
+        ("dt", "dt^2", r"$(\Delta t/\tau)^2$")) if any(key in row["coefficients"]["decay"] for row in rows)]
+    fig, axes = plt.subplots(1, len(arms), figsize=(4.7 * len(arms), 4.2), sharey=False, squeeze=False)
+    axes = axes[0]
     csv_rows = []
     for i, row in enumerate(rows):
         c = f"C{i}"
         runs = row["runs"]
         slopes = row["coefficients"]["decay"]
         eta0, err0 = _me(row["eta_bar"])
-        ck = slopes.get("k_l^2", (0.0, 0.0))[0]
-        cx = slopes.get("cell^2", (0.0, 0.0))[0]
-        ct = slopes.get("dt^2", (0.0, 0.0))[0]
-        base_cell = min(r["cell"] for r in runs)
-        base_dt = min(r["dt"] for r in runs)
-        base_k = sorted({r["k_l"] for r in runs if r["cell"] == base_cell and r["dt"] == base_dt})
+        coef = {key: slopes.get(key, (0.0, 0.0))[0] for _, key, _ in arms}
         label = f"alpha = {row['alpha']:g}"
-        for ax, var, key, slope, others in (
-                (axes[0], "k_l", "k_l^2", ck, lambda r: cx * r["cell"] ** 2 + ct * r["dt"] ** 2),
-                (axes[1], "cell", "cell^2", cx, lambda r: ck * r["k_l"] ** 2 + ct * r["dt"] ** 2),
-                (axes[2], "dt", "dt^2", ct, lambda r: ck * r["k_l"] ** 2 + cx * r["cell"] ** 2)):
-            # the runs of this arm, shifted to the other variables' zero with the fitted slopes
+        for ax, (var, key, _) in zip(axes, arms):
+            # the runs, shifted to the other variables' zero with the fitted slopes (a variable a row does
+            # not fit has slope 0 there)
             x = np.array([r[var] ** 2 for r in runs])
-            y = np.array([_me(r["eta_bar"])[0] - others(r) for r in runs])
+            y = np.array([_me(r["eta_bar"])[0] - sum(coef[k2] * r[v2] ** 2 for v2, k2, _ in arms if k2 != key)
+                          for r in runs])
             e = np.array([_me(r["eta_bar"])[1] for r in runs])
             ax.errorbar(x, y, yerr=e, fmt="o", color=c, ms=4, capsize=2, label=label)
             xs = np.linspace(0, 1.05 * x.max(), 50)
-            ax.plot(xs, eta0 + slope * xs, "-", color=c, lw=1)
+            ax.plot(xs, eta0 + coef[key] * xs, "-", color=c, lw=1)
             ax.errorbar([0.0], [eta0], yerr=[err0], fmt="*", color=c, ms=10, capsize=3)
             for xi, yi, ei in zip(x, y, e):
                 csv_rows.append([row["alpha"], key, float(xi), float(yi), float(ei)])
             csv_rows.append([row["alpha"], key + " intercept", 0.0, eta0, err0])
-        del base_k
-    for ax, lab in zip(axes, (r"$(k\ell)^2$", r"$(\Delta x/\ell)^2$", r"$(\Delta t/\tau)^2$")):
+    for ax, (_, _, lab) in zip(axes, arms):
         ax.set_xlabel(lab)
         ax.axhline(1.0, color="0.7", lw=0.8, ls=":")
         ax.axhline(ELASTIC_ETA_BOLTZMANN_2D, color="k", lw=0.8, ls="--")
@@ -225,7 +201,6 @@ def viscosity_extrapolation_figure(rows, out_dir="results/dsmc", formats=("png",
                  f"elastic Boltzmann {ELASTIC_ETA_BOLTZMANN_2D}", fontsize=10)
     fig.tight_layout()
     out_dir = Path(out_dir)
-    files = _savefig(fig, out_dir, name, formats)
-    plt.close(fig)
+    files = save_figure(fig, Path(out_dir) / name, formats)
     files.append(write_csv(out_dir / f"{name}.csv", ["alpha", "variable", "x", "eta_bar_shifted", "err"], csv_rows))
     return files

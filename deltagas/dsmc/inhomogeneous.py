@@ -233,7 +233,7 @@ def shear_wave(alpha, k_l=0.2, cell=None, dt=None, per_cell=None, u0=None, repli
     length = 2.0 * math.pi / k_l * ell
     k = 2.0 * math.pi / length
     n_cells = max(1, int(round(length / (cell * ell))))
-    cell = length / n_cells / ell  # the cell actually used
+    cell_asked, cell = cell, length / n_cells / ell  # the cell actually used
     n = n_cells * per_cell
     eta_th = 1.0 if elastic else st.eta
     gamma_th = eta_th * eta0_elastic(t_ref, mass, sigma, DIM) * k * k / (mass * density) * tau  # per tau
@@ -258,8 +258,8 @@ def shear_wave(alpha, k_l=0.2, cell=None, dt=None, per_cell=None, u0=None, repli
         chunk = per * max(1, -(-check_int(chunk_steps, "chunk_steps", 1) // per))
     kick_steps = [n_eq + j * n_seg for j in range(kicks)]
 
-    params = {"kernel": KERNEL_VERSION, "alpha": alpha, "delta": delta, "k_l": k_l, "cell": cell, "dt": dt,
-              "per_cell": per_cell, "n_cells": n_cells, "u0": u0, "replicas": replicas, "kicks": kicks,
+    params = {"kernel": KERNEL_VERSION, "alpha": alpha, "delta": delta, "k_l": k_l, "cell": cell, "cell_asked": cell_asked,
+              "dt": dt, "per_cell": per_cell, "n_cells": n_cells, "u0": u0, "replicas": replicas, "kicks": kicks,
               "seed": seed, "temperature": t_ref, "quiet": bool(quiet), "n_eq": n_eq, "n_seg": n_seg,
               "n_steps": n_steps, "sample_every": per, "density": density, "sigma": sigma, "mass": mass}
 
@@ -396,7 +396,7 @@ class ViscosityResult(ResultMixin):
 
 
 def _extrapolate(runs, attr):
-    X, y, w = [], [], []
+    X, y, w, asked = [], [], [], []
     for r in runs:
         me = getattr(r, attr)
         if not (math.isfinite(me.mean) and math.isfinite(me.err) and me.err > 0):
@@ -404,8 +404,19 @@ def _extrapolate(runs, attr):
         X.append([1.0, r.k_l**2, r.cell**2, r.dt**2])
         y.append(me.mean)
         w.append(1.0 / me.err)
-    X, y, w = np.array(X), np.array(y), np.array(w)
-    cols = [0] + [j for j in (1, 2, 3) if np.ptp(X[:, j]) > 0]
+        asked.append([r.k_l, r.parameters.get("cell_asked", r.cell), r.dt])
+    X, y, w, asked = np.array(X), np.array(y), np.array(w), np.array(asked)
+    if len(y) == 0:
+        raise ValueError(f"no run has a finite {attr} with an error bar to extrapolate")
+    # a variable is fitted only where the design varies it.  The cell used is L / n_cells (a whole number of
+    # cells), so runs at different k asked for the same width differ by up to ~1 %: the design, not those
+    # differences, decides (their effect, c_x times a 2 % change of dx^2, is far below the error bars).
+    # (records without "cell_asked": widths within 5 % count as one)
+    cols = [0] + [j for j in (1, 2, 3) if np.ptp(asked[:, j - 1]) > 0.05 * np.max(np.abs(asked[:, j - 1]))]
+    if len(y) < len(cols):
+        names = {1: "k_l", 2: "cell", 3: "dt"}
+        raise ValueError(f"{len(y)} runs cannot fix the intercept and the slopes in "
+                         f"{', '.join(names[j] for j in cols[1:])}: add design points")
     Xw = X[:, cols] * w[:, None]
     coef, *_ = np.linalg.lstsq(Xw, y * w, rcond=None)
     cov = np.linalg.inv(Xw.T @ Xw)

@@ -255,12 +255,9 @@ def wave_comparison(setup: WaveSetup, particles: dict | None = None, cells: int 
 
 
 def comparison_figure(res: dict, path):
-    import matplotlib
+    from ..io import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from ..io import atomic_path
+    plt = pyplot()
 
     s = res["setup"]
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
@@ -280,9 +277,7 @@ def comparison_figure(res: dict, path):
     ax.set_title(rf"{s['kind']} wave, $\alpha$ = {s['alpha']:g}, d = {s['dim']}, $k\ell$ = {res['k']:.4g}", fontsize=10)
     ax.legend()
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=130, format=str(path).rsplit(".", 1)[-1])
-    plt.close(fig)
+    save_figure(fig, path, dpi=130)
     return path
 
 
@@ -342,12 +337,9 @@ def dsmc_shear_comparison(alpha, k_l: float = 0.2, cells: int = 64, figure=None,
 
 
 def _dsmc_figure(res, path):
-    import matplotlib
+    from ..io import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from ..io import atomic_path
+    plt = pyplot()
 
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     d = res["dsmc"]
@@ -365,6 +357,4 @@ def _dsmc_figure(res, path):
                  rf"($k\ell_{{mfp}}$ = {res['k_l_dsmc']:g}); decay rates in $1/\tau$", fontsize=9)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=130, format=str(path).rsplit(".", 1)[-1])
-    plt.close(fig)
+    save_figure(fig, path, dpi=130)

@@ -420,10 +420,9 @@ def stability_table(rows: list[StabilityRow]) -> str:
 # ------------------------------------------------------------------------------------ figure
 def dispersion_figure(modes: LinearModes, path=None, elastic: LinearModes | None = None):
     """Re and Im of the four modes against k (log k), with the elastic gas for comparison (dashed)."""
-    import matplotlib
+    from ..io import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     r = modes.reference
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
@@ -450,9 +449,5 @@ def dispersion_figure(modes: LinearModes, path=None, elastic: LinearModes | None
                  rf"($\Delta^*_{{st}}$ = {r.delta_star:.4g}, $z_T$ = {r.z_T:.4g})", fontsize=10)
     fig.tight_layout()
     if path is not None:
-        from ..io import atomic_path
-
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, dpi=130, format=str(path).rsplit(".", 1)[-1])
-        plt.close(fig)
+        save_figure(fig, path, dpi=130)
     return fig

@@ -25,7 +25,8 @@ def _common(p):
     p.add_argument("--seed", type=int, default=0, help="key of the initial configuration (default 0)")
     p.add_argument("--equil", type=float, default=None,
                    help=f"equilibration in collisions per particle (default {config.MD_EQUIL_COLLISIONS:g})")
-    p.add_argument("--blocks", type=int, default=None, help=f"blocks of the error analysis (default {config.MD_BLOCKS})")
+    p.add_argument("--blocks", type=int, default=None, help=f"blocks of the error analysis (default {config.MD_BLOCKS} for steady, "
+                   f"{config.MD_VISC_BLOCKS} for viscosity)")
     p.add_argument("--config", default=None, help="start from a configuration written by 'deltagas md init'")
     p.add_argument("--checkpoint", default=None, help="checkpoint file (.npz) written during the run")
     p.add_argument("--checkpoint-every", type=int, default=None, help="steps between checkpoints (default: 5 %% of the run)")

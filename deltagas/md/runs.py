@@ -500,7 +500,7 @@ def run_viscosity(alpha, phi, n, dim=2, delta=None, *, modes=None, seed=0, mass=
     equilibration = float(config.MD_EQUIL_COLLISIONS if equilibration is None else equilibration)
     decays = float(config.MD_VISC_DECAYS if decays is None else decays)
     spd = int(config.MD_VISC_SAMPLES_PER_DECAY if samples_per_decay is None else samples_per_decay)
-    blocks = int(config.MD_BLOCKS if blocks is None else blocks)
+    blocks = int(config.MD_VISC_BLOCKS if blocks is None else blocks)
     check_positive(decays, "decays")
     if spd < 4:
         raise ValueError(f"samples_per_decay must be >= 4, got {spd}")

@@ -1,0 +1,461 @@
+"""``deltagas validate``: the standard campaign, theory against particles in one report.
+
+The campaign (:data:`CAMPAIGNS`, ``quick`` or ``full``) is a list of jobs of the kinds of
+:mod:`deltagas.campaigns.kinds`:
+
+* DSMC homogeneous steady state, alpha = 0.5 ... 0.95 (d = 2; the full campaign adds d = 3), several seeds;
+* DSMC homogeneous hydrodynamics: relaxation from T0/T_st = 10, 3, 0.3, 0.1 (Maxwellian, and shells of
+  a2 = -1/2 at 10 and 0.1) for alpha = 0.8 and 0.9, and their collapse onto one a2(Delta*) curve;
+* DSMC shear viscosity from the decay of a transverse wave at a few alpha (the elastic gas included),
+  extrapolated to k -> 0 (and, in the full campaign at alpha = 0.9 and 1, to dx, dt -> 0);
+* dilute event-driven MD (phi = 0.01) steady states (and, in the full campaign, the MD viscosity at phi = 0.05).
+
+The jobs run through :func:`deltagas.campaigns.run_sweep` (local process pool, any Executor or a Dask client)
+into the results store ``OUT/store``: a re-run reuses every finished job.  The analysis rebuilds the result
+objects from the records, combines seeds, and places every measurement beside the seed's first-Sonine
+theory with its relative deviation: ``OUT/report.md`` (with the figures of ``OUT/figures/``),
+``OUT/validation.json`` and ``OUT/validation.csv``.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import platform
+import time
+from collections import defaultdict
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .._results import ResultMixin, jsonable
+from .._version import __version__
+from ..dsmc.figures import ELASTIC_ETA_BOLTZMANN_2D
+from ..io import atomic_write_text, run_record, write_csv, write_json
+from ..stats import MeanErr, combine
+from .kinds import check_params
+from .store import Job, Store
+from .sweep import run_sweep
+
+#: Relaxation runs of the homogeneous-hydrodynamics test: (T0 / T_st, initial distribution).
+RELAX_RUNS = ((10.0, "maxwell"), (10.0, "shell"), (3.0, "maxwell"), (0.3, "maxwell"), (0.1, "maxwell"),
+              (0.1, "shell"))
+
+#: The standard campaigns.  ``viscosity``: alpha -> design points (k l, dx / l, dt / tau).
+CAMPAIGNS: dict[str, dict] = {
+    "quick": {
+        "steady": {"alphas": (0.5, 0.6, 0.7, 0.8, 0.9, 0.95), "dims": (2,), "n": 50_000, "replicas": 2,
+                   "seeds": (1, 2)},
+        "relax": {"alphas": (0.8, 0.9), "runs": RELAX_RUNS, "n": 50_000, "replicas": 8, "seed": 11},
+        "viscosity": {"points": {a: ((0.2, 0.25, 0.1), (0.3, 0.25, 0.1)) for a in (0.7, 0.9, 1.0)},
+                      "replicas": 384, "seed": 21},
+        "md_steady": {"alphas": (0.8, 0.9), "phi": 0.01, "n": 4000, "seeds": (1,)},
+        "md_viscosity": None,
+    },
+    "full": {
+        "steady": {"alphas": (0.5, 0.6, 0.7, 0.8, 0.9, 0.95), "dims": (2, 3), "n": 200_000, "replicas": 2,
+                   "seeds": (1, 2, 3)},
+        "relax": {"alphas": (0.8, 0.9), "runs": RELAX_RUNS, "n": 250_000, "replicas": 8, "seed": 11},
+        "viscosity": {"points": {
+            **{a: ((0.2, 0.25, 0.1), (0.3, 0.25, 0.1)) for a in (0.5, 0.7, 0.8, 0.95)},
+            **{a: ((0.15, 0.25, 0.1), (0.2, 0.25, 0.1), (0.3, 0.25, 0.1), (0.45, 0.25, 0.1),
+                   (0.3, 0.5, 0.1), (0.3, 1.0, 0.1), (0.3, 0.25, 0.2), (0.3, 0.25, 0.4)) for a in (0.9, 1.0)}},
+            "replicas": 384, "seed": 21},
+        "md_steady": {"alphas": (0.5, 0.7, 0.8, 0.9, 0.95), "phi": 0.01, "n": 10_000, "seeds": (1,)},
+        "md_viscosity": {"alphas": (0.9, 1.0), "phi": 0.05, "n": 8000, "modes": (1, 2, 3), "decays": 400,
+                         "seeds": (1,)},
+    },
+}
+
+
+def campaign_jobs(name: str = "quick") -> dict[str, list[Job]]:
+    """The jobs of a standard campaign, by section (each checked against its kind's signature)."""
+    if name not in CAMPAIGNS:
+        raise ValueError(f"campaign must be one of {', '.join(CAMPAIGNS)}, got {name!r}")
+    c = CAMPAIGNS[name]
+    out: dict[str, list[Job]] = {}
+    s = c["steady"]
+    out["steady"] = [Job.make("dsmc.steady", {"alpha": a, "dim": d, "n": s["n"], "replicas": s["replicas"]}, seed)
+                     for d in s["dims"] for a in s["alphas"] for seed in s["seeds"]]
+    r = c["relax"]
+    # seeds as in deltagas.dsmc.relax_collapse(alpha, runs, seed=r["seed"]): the same runs
+    out["relax"] = [Job.make("dsmc.relax", {"alpha": a, "t0_ratio": ratio, "initial": init, "n": r["n"],
+                                            "replicas": r["replicas"]}, r["seed"] + 1000 * i)
+                    for a in r["alphas"] for i, (ratio, init) in enumerate(r["runs"])]
+    v = c["viscosity"]
+    # seeds as in deltagas.dsmc.viscosity: design point i gets seed + 7919 i
+    out["viscosity"] = [Job.make("dsmc.viscosity", {"alpha": a, "k_l": k, "cell": dx, "dt": dt,
+                                                    "replicas": v["replicas"], "delta": 0.0 if a == 1.0 else 1.0},
+                                 v["seed"] + 7919 * i)
+                        for a, pts in v["points"].items() for i, (k, dx, dt) in enumerate(pts)]
+    m = c["md_steady"]
+    out["md_steady"] = [Job.make("md.steady", {"alpha": a, "phi": m["phi"], "n": m["n"], "dim": 2}, seed)
+                        for a in m["alphas"] for seed in m["seeds"]] if m else []
+    mv = c["md_viscosity"]
+    out["md_viscosity"] = [Job.make("md.viscosity", {"alpha": a, "phi": mv["phi"], "n": mv["n"], "dim": 2,
+                                                     "modes": list(mv["modes"]), "decays": mv["decays"]}, seed)
+                           for a in mv["alphas"] for seed in mv["seeds"]] if mv else []
+    for jobs in out.values():
+        for j in jobs:
+            check_params(j.kind, j.parameters)
+    return out
+
+
+# ---------------------------------------------------------------------------------- comparisons
+@dataclass
+class Comparison:
+    """One measurement beside the theory: ``rel_dev`` = measured / theory - 1, ``sigmas`` =
+    (measured - theory) / err; ``criterion`` (text) and ``ok`` where a pass/fail criterion is stated."""
+
+    section: str
+    quantity: str
+    alpha: float
+    dim: int
+    measured: float
+    err: float
+    theory: float
+    reference: str
+    criterion: str = ""
+    ok: bool | None = None
+    note: str = ""
+    relative: bool = True  # False for a statistic (chi^2/dof) whose "theory" is its expectation
+
+    @property
+    def rel_dev(self) -> float:
+        if not self.relative or self.theory in (0.0, None):
+            return math.nan
+        return self.measured / self.theory - 1.0
+
+    @property
+    def sigmas(self) -> float:
+        return (self.measured - self.theory) / self.err if self.err and self.err > 0 else math.nan
+
+    def as_dict(self) -> dict:
+        """Plain JSON types (NaN -> None)."""
+        return jsonable({"section": self.section, "quantity": self.quantity, "alpha": self.alpha, "dim": self.dim,
+                "measured": self.measured, "err": self.err, "theory": self.theory, "reference": self.reference,
+                "rel_dev": self.rel_dev, "sigmas": self.sigmas, "criterion": self.criterion, "ok": self.ok,
+                "note": self.note})
+
+
+@dataclass
+class ValidationReport(ResultMixin):
+    """What ``deltagas validate`` did: the comparisons, the files written, timings."""
+
+    campaign: str
+    out: str
+    report: str
+    comparisons: list
+    jobs: int
+    jobs_run: int
+    jobs_reused: int
+    failed: dict
+    wall_s: float
+    cpu_s: float
+    files: list = field(default_factory=list)
+    version: str = __version__
+
+    @property
+    def passed(self) -> bool:
+        return not self.failed and all(c.get("ok") is not False for c in self.comparisons)
+
+    def table(self) -> str:
+        lines = [f"deltagas validate ({self.campaign}): {self.jobs} jobs ({self.jobs_run} run, {self.jobs_reused} "
+                 f"reused), wall {self.wall_s:.0f} s, job CPU {self.cpu_s:.0f} s; report {self.report}"]
+        for c in self.comparisons:
+            ok = "" if c["ok"] is None else ("  ok" if c["ok"] else "  FAIL")
+            dev = f"  {100 * c['rel_dev']:+.2f} %" if c["rel_dev"] is not None and math.isfinite(c["rel_dev"]) else ""
+            lines.append(f"  {c['section']:<11} {c['quantity']:<22} a={c['alpha']:<5g} d={c['dim']} "
+                         f"{_fmt(c['measured'], c['err'])}  theory {c['theory']:.6g}{dev}{ok}")
+        if self.failed:
+            lines.append(f"  {len(self.failed)} job(s) failed: " + "; ".join(f"{k}: {v}" for k, v in self.failed.items()))
+        return "\n".join(lines)
+
+
+def _fmt(m, e) -> str:
+    if m is None or not math.isfinite(m):
+        return "n/a"
+    if e is None or not math.isfinite(e) or e <= 0:
+        return f"{m:.6g}"
+    digits = max(1, 1 - int(math.floor(math.log10(e))) + max(0, int(math.floor(math.log10(abs(m) or 1)))))
+    return f"{m:.{min(digits, 8)}g} ± {e:.2g}"
+
+
+def _records(store: Store, jobs: list[Job]) -> list[dict]:
+    out = []
+    for j in jobs:
+        rec = store.read(j)
+        if rec is not None:
+            out.append(rec)
+    return out
+
+
+def _analyse_steady(records) -> tuple[list[Comparison], list[dict]]:
+    from ..dsmc import SteadyResult
+    from ..steady import steady_state
+
+    groups = defaultdict(list)
+    for rec in records:
+        res = SteadyResult.from_dict(rec["results"])
+        groups[(res.alpha, res.dim)].append(res)
+    comps, points = [], []
+    for (alpha, dim), runs in sorted(groups.items()):
+        ds = combine([r.delta_star for r in runs], inflate=True)
+        a2 = combine([r.a2 for r in runs], inflate=True)
+        T = combine([r.T for r in runs], inflate=True)
+        th, thn = steady_state(alpha, dim), steady_state(alpha, dim, method="normal")
+        seeds = f"{len(runs)} seed(s), N = {runs[0].n} x {runs[0].replicas}"
+        comps.append(Comparison("DSMC steady", "Delta*_st", alpha, dim, ds.mean, ds.err, th.delta_star, "(4.1)",
+                                "|dev| < 1 %", abs(ds.mean / th.delta_star - 1) < 0.01, seeds))
+        comps.append(Comparison("DSMC steady", "a2,st", alpha, dim, a2.mean, a2.err, th.a2, "(4.5)", note=seeds))
+        comps.append(Comparison("DSMC steady", "a2,st (normal sol.)", alpha, dim, a2.mean, a2.err, thn.a2,
+                                "(ap1.14) normal"))
+        comps.append(Comparison("DSMC steady", "T_st", alpha, dim, T.mean, T.err,
+                                th.temperature(runs[0].delta, runs[0].parameters.get("mass", 1.0)), "(ap1.9)",
+                                note="Delta = %g" % runs[0].delta))
+        root = [r.theory.get("delta_star_with_dsmc_a2") for r in runs]
+        root = [x for x in root if x is not None and math.isfinite(x)]
+        points.append({"alpha": alpha, "dim": dim, "delta_star": ds.as_dict(), "a2": a2.as_dict(),
+                       "T": T.as_dict(), "delta_star_with_dsmc_a2": sum(root) / len(root) if root else None,
+                       "collisions": sum(r.collisions for r in runs)})
+    return comps, points
+
+
+def _analyse_relax(records, fig_dir, formats):
+    from ..dsmc import RelaxResult, collapse
+    from ..dsmc.figures import relax_collapse_figure
+
+    groups = defaultdict(list)
+    for rec in records:
+        res = RelaxResult.from_dict(rec["results"])
+        groups[(res.alpha, res.dim)].append(res)
+    comps, summaries, files = [], [], []
+    for (alpha, dim), runs in sorted(groups.items()):
+        col = collapse(runs)
+        ok = col.n_runs > 0
+        ratio = col.a2[ok] / col.a2_normal[ok]
+        ratio = ratio[abs(col.a2_normal[ok]) > 5e-3]
+        note = (f"{len(runs)} runs, chi2/dof {col.collapse_chi2:.2f} ({col.collapse_dof} dof) about their common "
+                f"curve, {col.transient_chi2:.0f} with the transients kept")
+        comps.append(Comparison("DSMC relax", "collapse chi2/dof", alpha, dim, col.collapse_chi2, math.nan, 1.0,
+                                "one curve a2(Delta*)", "chi2/dof < 3", bool(col.collapse_chi2 < 3.0), note,
+                                relative=False))
+        if ratio.size:
+            comps.append(Comparison("DSMC relax", "a2(Delta*) / normal", alpha, dim, float(ratio.mean()),
+                                    float(ratio.std(ddof=1) / math.sqrt(ratio.size)) if ratio.size > 1 else math.nan,
+                                    1.0, "(ap1.14) normal",
+                                    note=f"mean over {ratio.size} Delta* bins, range {ratio.min():.3f} - {ratio.max():.3f}"))
+        files += relax_collapse_figure(col, fig_dir, formats, name=f"relax_collapse_alpha{alpha:g}")
+        summaries.append(col.summary())
+    return comps, summaries, files
+
+
+def _analyse_viscosity(records, fig_dir, formats):
+    from ..dsmc import ShearWaveRun, extrapolate
+    from ..dsmc.figures import viscosity_extrapolation_figure
+
+    groups = defaultdict(list)
+    for rec in records:
+        res = ShearWaveRun.from_dict(rec["results"])
+        groups[res.alpha].append(res)
+    comps, rows, points = [], [], []
+    for alpha, runs in sorted(groups.items()):
+        v = extrapolate(runs)
+        fitted = v.coefficients["decay"]
+        design = ", ".join(n for n, key in (("k", "k_l^2"), ("dx", "cell^2"), ("dt", "dt^2")) if key in fitted)
+        fixed = [] if "dx" in design else [f"dx = {runs[0].cell:g} l"]
+        fixed += [] if "dt" in design else [f"dt = {runs[0].dt:g} tau"]
+        note = f"{len(runs)} design points, extrapolated in {design} -> 0" + (
+            f" (at {', '.join(fixed)}: not extrapolated)" if fixed else "")
+        comps.append(Comparison("DSMC shear", "eta_bar_st", alpha, 2, v.eta_bar.mean, v.eta_bar.err,
+                                v.eta_bar_theory, "(4.2)" if alpha < 1 else "first Sonine (= 1)", note=note))
+        if alpha == 1.0:
+            ok = abs(v.eta_bar.mean - ELASTIC_ETA_BOLTZMANN_2D) < 3 * v.eta_bar.err + 0.01
+            comps.append(Comparison("DSMC shear", "eta_bar (elastic)", alpha, 2, v.eta_bar.mean, v.eta_bar.err,
+                                    ELASTIC_ETA_BOLTZMANN_2D, "Boltzmann, hard disks", "within 3 sigma + 1 %", ok))
+        rows.append(v.as_dict())
+        points.append((alpha, v.eta_bar, "DSMC, extrapolated"))
+    files = viscosity_extrapolation_figure(rows, fig_dir, formats, name="viscosity_extrapolation") if rows else []
+    return comps, rows, points, files
+
+
+def _analyse_md(records, viscosity_records):
+    from ..md import MDSteadyResult, MDViscosityResult
+
+    comps = []
+    groups = defaultdict(list)
+    for rec in records:
+        r = MDSteadyResult.from_dict(rec["results"])
+        groups[(r.alpha, r.dim, r.phi)].append(r)
+    for (alpha, dim, phi), runs in sorted(groups.items()):
+        th = runs[0].theory
+        note = f"phi = {phi:g}, N = {runs[0].n}"
+        ds = combine([r.delta_star for r in runs], inflate=True)
+        comps.append(Comparison("MD steady", "Delta*_st", alpha, dim, ds.mean, ds.err, th["delta_star"],
+                                "(4.1), dilute", "|dev| < 1 %", abs(ds.mean / th["delta_star"] - 1) < 0.01, note))
+        a2 = combine([r.a2 for r in runs], inflate=True)
+        comps.append(Comparison("MD steady", "a2,st", alpha, dim, a2.mean, a2.err, th["a2"], "(4.5)", note=note))
+        Z = combine([r.Z for r in runs], inflate=True)
+        if th.get("Z_enskog") is not None:
+            comps.append(Comparison("MD steady", "Z = p/(nT)", alpha, dim, Z.mean, Z.err, th["Z_enskog"],
+                                    "Enskog + Delta term", note=note))
+    for rec in viscosity_records:
+        r = MDViscosityResult.from_dict(rec["results"])
+        note = f"phi = {r.phi:g}, N = {r.n}, k -> 0"
+        comps.append(Comparison("MD shear", "eta_bar_st", r.alpha, r.dim, r.eta_bar.mean, r.eta_bar.err,
+                                r.theory["eta"], "(4.2), dilute", note=note))
+        if r.theory.get("eta_enskog") is not None:
+            comps.append(Comparison("MD shear", "eta_bar_st (Enskog)", r.alpha, r.dim, r.eta_bar.mean,
+                                    r.eta_bar.err, r.theory["eta_enskog"], "(4.2) x Enskog factor", note=note))
+    return comps
+
+
+# ---------------------------------------------------------------------------------------- report
+_SECTION_TEXT = {
+    "DSMC steady": (
+        "## DSMC: homogeneous steady state\n\n"
+        "Homogeneous DSMC of the Boltzmann equation (2.1)-(2.2) with the rule (2.7)-(2.8), started at the "
+        "theory's T_st, equilibrated, then block-averaged; seeds combined by inverse variance (errors scaled "
+        "up when the seeds disagree). Theory: first-Sonine Delta*_st from zeta0_bar = 0 (4.1) with a2 from "
+        "(4.5), and a2 of the normal solution of (ap1.14). Criterion of issue 3: Delta*_st within 1 %. "
+        "(a2 < 0 here: a positive deviation means a more negative a2 than the theory's.)"),
+    "DSMC relax": (
+        "## DSMC: homogeneous hydrodynamics\n\n"
+        "Relaxation runs from T0/T_st = 10, 3, 0.3, 0.1 (Maxwellian; shells with a2 = -1/2 at 10 and 0.1), "
+        "binned in Delta*(t) after a transient of 15 local mean free times. If a normal (hydrodynamic) "
+        "solution exists, every run falls on one curve a2(Delta*) (chi2/dof about 1.4 is what 8 replicas "
+        "give for consistent data); the theory's curve is the normal solution of (ap1.14)."),
+    "DSMC shear": (
+        "## DSMC: shear viscosity\n\n"
+        "Decay of a transverse wave u_y = u0 sin(kx) in the steady state (d = 2), eta_bar = eta/eta0(T) with "
+        "eta0 from (2.32), jackknife errors over replicas, extrapolated linearly in (k l)^2 (and in (dx/l)^2, "
+        "(dt/tau)^2 where the design varies them). Theory: first-Sonine eta_bar_st (4.2); for the elastic "
+        "gas the Boltzmann value beyond first Sonine, 1.022."),
+    "MD steady": (
+        "## Event-driven MD: dilute steady state\n\n"
+        "Exact event-driven dynamics of Delta-model hard disks at packing fraction 0.01 (the Boltzmann limit "
+        "up to the Enskog factor chi ~ 1.02). Theory: the dilute first-Sonine steady state; Z against the "
+        "Enskog equation of state with the Delta term."),
+    "MD shear": (
+        "## Event-driven MD: shear viscosity\n\n"
+        "Transverse-current autocorrelation, extrapolated to k -> 0, against the dilute first-Sonine eta_bar_st "
+        "(4.2) and the same times the elastic Enskog factor."),
+}
+
+
+def _md_table(comps: list[Comparison]) -> str:
+    lines = ["| quantity | alpha | d | measured | theory | reference | deviation | (meas - th)/err | check | note |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for c in comps:
+        ok = "" if c.ok is None else ("pass" if c.ok else "**FAIL**")
+        crit = f"{ok} ({c.criterion})" if c.criterion else ok
+        sig = f"{c.sigmas:+.1f}" if math.isfinite(c.sigmas) else ""
+        dev = f"{100 * c.rel_dev:+.3f} %" if math.isfinite(c.rel_dev) else ""
+        lines.append(f"| {c.quantity} | {c.alpha:g} | {c.dim} | {_fmt(c.measured, c.err)} | {c.theory:.6g} | "
+                     f"{c.reference} | {dev} | {sig} | {crit} | {c.note} |")
+    return "\n".join(lines)
+
+
+def write_report(out: Path, campaign: str, comps: list[Comparison], figures: list[Path], info: dict) -> Path:
+    """Write ``report.md``: run information, a summary of every comparison, one section per measurement."""
+    by_section = defaultdict(list)
+    for c in comps:
+        by_section[c.section].append(c)
+    checks = [c for c in comps if c.ok is not None]
+    lines = [f"# deltagas validation report ({campaign})", "",
+             f"deltagas {__version__}; {info['time']}; {info['host']} ({info['cpus']} cores, Python "
+             f"{info['python']}).", "",
+             f"Wall time {info['wall_s']:.0f} s for {info['jobs']} jobs ({info['jobs_run']} run now, "
+             f"{info['jobs_reused']} reused from the store `{info['store']}`); job CPU time {info['cpu_s']:.0f} s. "
+             f"Command: `{info['command']}`.", "",
+             f"**{sum(bool(c.ok) for c in checks)} of {len(checks)} stated criteria pass**"
+             + (f"; {len(info['failed'])} job(s) failed: {info['failed']}" if info["failed"] else "") + ". "
+             "Every other row is a measurement beside the theory, reported whatever the difference; error bars "
+             "are one standard error. Deviation = measured / theory - 1.", ""]
+    for section, rows in by_section.items():
+        lines += [_SECTION_TEXT.get(section, f"## {section}"), "", _md_table(rows), ""]
+        for f in figures:
+            if f.suffix == ".png" and _figure_section(f.name) == section:
+                lines += [f"![{f.stem}](figures/{f.name})", ""]
+    lines += ["## Files", "",
+              "`validation.json` (every comparison, the steady-state points, collapse and viscosity summaries), "
+              "`validation.csv` (the comparisons), `store/table.csv` (one row per job), `store/records/` (the "
+              "job records with their series), `figures/` (PNG, PDF and the CSV of every plotted curve).", ""]
+    return atomic_write_text(out / "report.md", "\n".join(lines))
+
+
+def _figure_section(name: str) -> str:
+    if name.startswith("dsmc_vs_theory"):
+        return "DSMC steady"
+    if name.startswith("relax_collapse"):
+        return "DSMC relax"
+    if name.startswith("viscosity"):
+        return "DSMC shear"
+    return ""
+
+
+def run_validation(out="results/validate", quick: bool = False, executor=None, *, max_workers=None, retries=2,
+                   progress=True, formats=("png", "pdf"), campaign: str | None = None,
+                   command: str = "deltagas validate") -> ValidationReport:
+    """Run (or complete) the standard campaign and write the report.
+
+    Parameters
+    ----------
+    out : path
+        Output folder: ``store/`` (the job records), ``figures/``, ``report.md``, ``validation.json/.csv``.
+    quick : bool
+        The quick campaign (minutes on 2 cores) instead of the full one (about an hour and a half).
+    executor : concurrent.futures.Executor or dask.distributed.Client, optional
+        Where the jobs run (default: a local process pool of ``max_workers`` processes).
+    campaign : str, optional
+        A key of :data:`CAMPAIGNS` (overrides ``quick``).
+    """
+    from ..dsmc.figures import dsmc_vs_theory
+
+    start = time.perf_counter()
+    name = campaign or ("quick" if quick else "full")
+    sections = campaign_jobs(name)
+    out = Path(out)
+    store = Store(out / "store")
+    fig_dir = out / "figures"
+    fig_dir.mkdir(parents=True, exist_ok=True)
+    # longest jobs first, so that the pool ends with short ones
+    order = ("viscosity", "md_viscosity", "relax", "md_steady", "steady")
+    jobs = [j for s in order for j in sections[s]]
+    sweep = run_sweep(jobs, store, executor, max_workers=max_workers, retries=retries, progress=progress)
+    recs = {s: _records(store, sections[s]) for s in sections}
+    comps, files = [], []
+    c_st, points = _analyse_steady(recs["steady"])
+    c_rel, collapses, f_rel = _analyse_relax(recs["relax"], fig_dir, formats)
+    c_vis, visc_rows, visc_points, f_vis = _analyse_viscosity(recs["viscosity"], fig_dir, formats)
+    c_md = _analyse_md(recs["md_steady"], recs["md_viscosity"])
+    comps = c_st + c_rel + c_vis + c_md
+    if points:
+        for dim in sorted({p["dim"] for p in points}):
+            pts = [p for p in points if p["dim"] == dim]
+            stem = "dsmc_vs_theory" if dim == 2 else f"dsmc_vs_theory_d{dim}"
+            fs = dsmc_vs_theory(pts, visc_points if dim == 2 else (), fig_dir, formats, dim=dim)
+            if stem != "dsmc_vs_theory":  # keep one file set per dimension
+                renamed = []
+                for f in fs:
+                    target = f.with_name(f.name.replace("dsmc_vs_theory", stem))
+                    os.replace(f, target)
+                    renamed.append(target)
+                fs = renamed
+            files += fs
+    files += f_rel + f_vis
+    all_recs = [r for rs in recs.values() for r in rs]
+    cpu = sum(r["timings"].get("cpu_s", 0.0) for r in all_recs)
+    wall = time.perf_counter() - start
+    info = {"time": time.strftime("%Y-%m-%d %H:%M:%S %Z"), "host": platform.node(), "cpus": os.cpu_count(),
+            "python": platform.python_version(), "wall_s": wall, "jobs": sweep.total, "jobs_run": sweep.ran,
+            "jobs_reused": sweep.skipped, "store": str(store.root), "cpu_s": cpu, "failed": sweep.failures,
+            "command": command}
+    report = write_report(out, name, comps, files, info)
+    rows = [c.as_dict() for c in comps]
+    header = list(rows[0]) if rows else ["section"]
+    files.append(write_csv(out / "validation.csv", header, [[r[k] for k in header] for r in rows]))
+    files.append(write_json(out / "validation.json", run_record(
+        command, {"campaign": name, "definition": CAMPAIGNS[name]}, comparisons=rows, steady_points=points,
+        collapse=collapses, viscosity=visc_rows, info=info)))
+    return ValidationReport(name, str(out), str(report), rows, sweep.total, sweep.ran, sweep.skipped,
+                            sweep.failures, wall, cpu, [str(f) for f in files])
