@@ -85,7 +85,7 @@ def test_dask_cluster_runs_dsmc_jobs_bit_identically(tmp_path):
 
 
 TINY = {
-    "steady": {"alphas": (0.8, 0.9), "dims": (2,), "n": 2000, "replicas": 2, "seeds": (1, 2)},
+    "steady": {"alphas": (0.8, 0.9), "dims": (2, 3), "n": 2000, "replicas": 2, "seeds": (1, 2)},
     "relax": {"alphas": (0.9,), "runs": ((10.0, "maxwell"), (10.0, "shell"), (0.1, "maxwell")), "n": 2000,
               "replicas": 4, "seed": 11},
     "viscosity": {"points": {1.0: ((0.5, 0.5, 0.2), (0.7, 0.5, 0.2))}, "replicas": 4, "seed": 21},
@@ -98,15 +98,17 @@ def test_validate_tiny_campaign_report_and_resume(tmp_path, monkeypatch):
     monkeypatch.setitem(V.CAMPAIGNS, "tiny", TINY)
     out = tmp_path / "v"
     rep = V.run_validation(out, campaign="tiny", max_workers=2, progress=False, formats=("png",))
-    n_jobs = 4 + 3 + 2 + 1
+    n_jobs = 8 + 3 + 2 + 1
     assert rep.jobs == n_jobs and rep.jobs_run == n_jobs and not rep.failed
     text = (out / "report.md").read_text()
     for heading in ("homogeneous steady state", "homogeneous hydrodynamics", "shear viscosity", "dilute steady"):
         assert heading in text
-    for fig in ("dsmc_vs_theory.png", "relax_collapse_alpha0.9.png", "viscosity_extrapolation.png"):
+    for fig in ("dsmc_vs_theory.png", "dsmc_vs_theory_d3.png", "relax_collapse_alpha0.9.png",
+                "viscosity_extrapolation.png"):
         assert (out / "figures" / fig).exists() and f"figures/{fig}" in text
     data = json.loads((out / "validation.json").read_text())
-    comps = {(c["section"], c["quantity"], c["alpha"]): c for c in data["comparisons"]}
+    comps = {(c["section"], c["quantity"], c["alpha"]): c for c in data["comparisons"] if c["dim"] == 2}
+    assert ("Delta*_st", 0.8) in {(c["quantity"], c["alpha"]) for c in data["comparisons"] if c["dim"] == 3}
     ds = comps[("DSMC steady", "Delta*_st", 0.9)]
     assert ds["criterion"] and ds["theory"] == pytest.approx(0.0781695, rel=1e-5)
     assert ds["rel_dev"] == pytest.approx(ds["measured"] / ds["theory"] - 1)
@@ -116,7 +118,8 @@ def test_validate_tiny_campaign_report_and_resume(tmp_path, monkeypatch):
     assert ("MD steady", "Delta*_st", 0.9) in comps
     # the seeds were combined by inverse variance, the error scaled up if they disagree
     seeds = [dsmc.SteadyResult.from_dict(r["results"]).delta_star for r in Store(out / "store").all_records()
-             if r["job"]["kind"] == "dsmc.steady" and r["job"]["params"]["alpha"] == 0.9]
+             if r["job"]["kind"] == "dsmc.steady" and r["job"]["params"]["alpha"] == 0.9
+             and r["job"]["params"]["dim"] == 2]
     both = combine(seeds, inflate=True)
     assert len(seeds) == 2 and (ds["measured"], ds["err"]) == pytest.approx((both.mean, both.err), rel=1e-12)
     assert min(s.mean for s in seeds) < ds["measured"] < max(s.mean for s in seeds)

@@ -61,7 +61,7 @@ CAMPAIGNS: dict[str, dict] = {
                    (0.3, 0.5, 0.1), (0.3, 1.0, 0.1), (0.3, 0.25, 0.2), (0.3, 0.25, 0.4)) for a in (0.9, 1.0)}},
             "replicas": 384, "seed": 21},
         "md_steady": {"alphas": (0.5, 0.7, 0.8, 0.9, 0.95), "phi": 0.01, "n": 10_000, "seeds": (1,)},
-        "md_viscosity": {"alphas": (0.9, 1.0), "phi": 0.05, "n": 8000, "modes": (1, 2, 3), "decays": 400,
+        "md_viscosity": {"alphas": (0.8, 0.9, 1.0), "phi": 0.05, "n": 4000, "modes": (1, 2, 3, 4), "decays": 400,
                          "seeds": (1,)},
     },
 }
@@ -433,15 +433,7 @@ def run_validation(out="results/validate", quick: bool = False, executor=None, *
         for dim in sorted({p["dim"] for p in points}):
             pts = [p for p in points if p["dim"] == dim]
             stem = "dsmc_vs_theory" if dim == 2 else f"dsmc_vs_theory_d{dim}"
-            fs = dsmc_vs_theory(pts, visc_points if dim == 2 else (), fig_dir, formats, dim=dim)
-            if stem != "dsmc_vs_theory":  # keep one file set per dimension
-                renamed = []
-                for f in fs:
-                    target = f.with_name(f.name.replace("dsmc_vs_theory", stem))
-                    os.replace(f, target)
-                    renamed.append(target)
-                fs = renamed
-            files += fs
+            files += dsmc_vs_theory(pts, visc_points if dim == 2 else (), fig_dir, formats, dim=dim, name=stem)
     files += f_rel + f_vis
     all_recs = [r for rs in recs.values() for r in rs]
     cpu = sum(r["timings"].get("cpu_s", 0.0) for r in all_recs)

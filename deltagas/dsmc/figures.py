@@ -29,7 +29,7 @@ def _me(x):
 
 
 def dsmc_vs_theory(steady_points, viscosity_points=(), out_dir="results/dsmc", formats=("png", "pdf"), dim=2,
-                   alpha_grid=None):
+                   alpha_grid=None, name="dsmc_vs_theory"):
     """Draw ``dsmc_vs_theory``.
 
     Parameters
@@ -38,7 +38,9 @@ def dsmc_vs_theory(steady_points, viscosity_points=(), out_dir="results/dsmc", f
         DSMC steady states (alpha, delta_star, a2 with errors).
     viscosity_points : iterable of (alpha, eta_bar MeanErr-or-dict, label)
         DSMC shear viscosities eta_bar_st (extrapolated, or single runs) with their labels.
-    Returns the list of files written (figures and ``dsmc_vs_theory.csv``).
+    name : str
+        File stem (``name.png``, ``name.pdf``, ``name.csv``).
+    Returns the list of files written (figures and the CSV).
     """
     plt = pyplot()
     if alpha_grid is None:
@@ -88,8 +90,9 @@ def dsmc_vs_theory(steady_points, viscosity_points=(), out_dir="results/dsmc", f
     ax.plot(alpha_grid, [s.eta for s in th], "k-", label="first Sonine (4.2)")
     for s in th:
         rows.append(["eta", "theory", s.alpha, s.eta, ""])
-    ax.plot([1.0], [ELASTIC_ETA_BOLTZMANN_2D], "k*", ms=12, mfc="none",
-            label=f"hard disks, Boltzmann (all Sonine orders) ~ {ELASTIC_ETA_BOLTZMANN_2D}")
+    if dim == 2:
+        ax.plot([1.0], [ELASTIC_ETA_BOLTZMANN_2D], "k*", ms=12, mfc="none",
+                label=f"hard disks, Boltzmann (all Sonine orders) ~ {ELASTIC_ETA_BOLTZMANN_2D}")
     seen = set()
     for k_pt, (alpha_v, eta_v, label) in enumerate(viscosity_points):
         m, e = _me(eta_v)
@@ -105,8 +108,8 @@ def dsmc_vs_theory(steady_points, viscosity_points=(), out_dir="results/dsmc", f
                  fontsize=10)
     fig.tight_layout()
     out_dir = Path(out_dir)
-    files = save_figure(fig, Path(out_dir) / "dsmc_vs_theory", formats)
-    files.append(write_csv(out_dir / "dsmc_vs_theory.csv", ["quantity", "series", "alpha", "value", "err"], rows))
+    files = save_figure(fig, Path(out_dir) / name, formats)
+    files.append(write_csv(out_dir / f"{name}.csv", ["quantity", "series", "alpha", "value", "err"], rows))
     return files
 
 
