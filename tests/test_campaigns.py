@@ -30,6 +30,16 @@ def test_job_ids_are_content_addresses():
         Job.make("test.echo", {}, -1)
 
 
+def test_list_parameters_are_hashable_and_addressed_as_lists():
+    a = Job.make("md.viscosity", {"alpha": 0.9, "modes": [1, 2, 3]}, 1)
+    b = Job.make("md.viscosity", {"alpha": 0.9, "modes": (1, 2, 3)}, 1)
+    assert a == b and hash(a) == hash(b) and a.id == b.id and len({a, b}) == 1
+    assert a.parameters["modes"] == (1, 2, 3) and a.as_dict()["params"]["modes"] == (1, 2, 3)
+    assert Job.make("md.viscosity", {"alpha": 0.9, "modes": [1, 2]}, 1).id != a.id
+    with pytest.raises(ValueError, match="'opts'"):
+        Job.make("test.echo", {"opts": {"a": 1}}, 0)
+
+
 def test_local_pool_sweep_then_restart_skips_finished_jobs(tmp_path):
     spec = echo_spec(tmp_path)
     r1 = run_sweep(spec, max_workers=2, progress=False)

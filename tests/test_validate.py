@@ -138,5 +138,8 @@ def test_validate_cli_help_and_campaigns():
     assert {j.parameters["alpha"] for j in quick["steady"]} == {0.5, 0.6, 0.7, 0.8, 0.9, 0.95}
     assert {j.parameters["alpha"] for j in quick["relax"]} == {0.8, 0.9}
     assert len(set(quick["relax"])) == len(quick["relax"])  # distinct seeds per run
+    for name in V.CAMPAIGNS:  # every campaign builds, its jobs are hashable and distinct
+        jobs = [j for section in V.campaign_jobs(name).values() for j in section]
+        assert len(set(jobs)) == len(jobs) > 0
     with pytest.raises(ValueError, match="campaign"):
         V.campaign_jobs("nope")

@@ -34,6 +34,15 @@ def canonical(obj) -> str:
     return json.dumps(jsonable(obj), sort_keys=True, separators=(",", ":"))
 
 
+def _freeze(value, name):
+    """A hashable parameter value: lists become tuples (the id and the records see them as lists)."""
+    if isinstance(value, list):
+        return tuple(_freeze(v, name) for v in value)
+    if isinstance(value, dict):
+        raise ValueError(f"parameter {name!r}: values must be numbers, strings, booleans or lists, not a table")
+    return value
+
+
 @dataclass(frozen=True)
 class Job:
     """One unit of work: a job ``kind`` (see :mod:`deltagas.campaigns.kinds`), its parameters and seed."""
@@ -46,7 +55,7 @@ class Job:
     def make(cls, kind: str, params: dict, seed: int) -> "Job":
         if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
             raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
-        return cls(kind, tuple(sorted(jsonable(params).items())), int(seed))
+        return cls(kind, tuple(sorted((k, _freeze(v, k)) for k, v in jsonable(params).items())), int(seed))
 
     @property
     def parameters(self) -> dict:
