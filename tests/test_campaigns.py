@@ -6,6 +6,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 
@@ -158,3 +159,11 @@ def test_sweep_cli_theory_kind(tmp_path, capsys):
 
     rows = list(csv.DictReader(open(tmp_path / "s" / "table.csv")))
     assert sorted(float(r["alpha"]) for r in rows) == [0.8, 0.9] and all(float(r["delta_star"]) > 0 for r in rows)
+
+
+@pytest.mark.parametrize("path", sorted((Path(__file__).parent.parent / "examples").glob("sweep_*.toml")),
+                         ids=lambda p: p.name)
+def test_example_sweeps_build(path):
+    spec = load_sweep(path)
+    jobs = spec.jobs()
+    assert jobs and len(set(jobs)) == len(jobs)
