@@ -70,9 +70,7 @@ def check_params(kind: str, params: dict) -> None:
     path = getattr(fn, "target", None)
     if path is None:
         return
-    mod, name = path.split(":")
-    target = getattr(importlib.import_module(mod), name)
-    sig = inspect.signature(target)
+    sig = inspect.signature(_target_of(path))
     fixed = set(getattr(fn, "fixed", ()))
     allowed = [n for n, p in sig.parameters.items() if not n.startswith("_") and n not in fixed
                and p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
@@ -97,65 +95,41 @@ def run_job(job: Job, kinds: dict | None = None):
 
 
 # ----------------------------------------------------------------------------------- built-ins
-def _simulation(path: str, fixed=("seed", "progress", "threads")):
-    """Declare that a kind calls ``path`` (``module:function``, imported only when checked) with the job's
-    parameters; ``fixed`` are the keywords the kind sets itself (seed, one thread, no progress)."""
-    def wrap(fn):
-        fn.target = path
-        fn.fixed = fixed
-        return fn
-    return wrap
+def _target_of(path: str):
+    mod, name = path.split(":")
+    return getattr(importlib.import_module(mod), name)
 
 
-@_simulation("deltagas.dsmc:steady")
-def dsmc_steady(params: dict, seed: int) -> dict:
-    """DSMC homogeneous steady state (:class:`deltagas.dsmc.SteadyResult` as a dict)."""
-    from .. import dsmc
+def _simulation(path: str, exclude=(), **fixed):
+    """A kind that calls ``path`` (``module:function``, imported when the job runs) with the job's
+    parameters, ``seed=`` the job's seed and the keywords ``fixed`` (one thread, no progress bar), and
+    returns the result's ``as_dict()``.  ``exclude``: keywords of the target a sweep may not set."""
+    def kind(params: dict, seed: int) -> dict:
+        return _target_of(path)(**params, seed=seed, **fixed).as_dict()
 
-    return dsmc.steady(**params, seed=seed, progress=False, threads=1).as_dict()
-
-
-@_simulation("deltagas.dsmc:relax", fixed=("seed", "progress", "threads", "normal"))
-def dsmc_relax(params: dict, seed: int) -> dict:
-    """DSMC relaxation from T0 = t0_ratio T_st (:class:`deltagas.dsmc.RelaxResult` as a dict, with the
-    per-replica series that :func:`deltagas.dsmc.collapse` bins)."""
-    from .. import dsmc
-
-    return dsmc.relax(**params, seed=seed, progress=False, threads=1).as_dict()
+    kind.__doc__ = f"Job kind running :func:`{path.replace(':', '.')}` (see the module docstring)."
+    kind.target = path
+    kind.fixed = ("seed", *fixed, *exclude)
+    return kind
 
 
-@_simulation("deltagas.dsmc:shear_wave")
-def dsmc_viscosity(params: dict, seed: int) -> dict:
-    """One shear-wave design point (:class:`deltagas.dsmc.ShearWaveRun` as a dict); combine several with
-    :func:`deltagas.dsmc.extrapolate`."""
-    from .. import dsmc
-
-    return dsmc.shear_wave(**params, seed=seed, progress=False, threads=1).as_dict()
+dsmc_steady = _simulation("deltagas.dsmc:steady", progress=False, threads=1)
+dsmc_relax = _simulation("deltagas.dsmc:relax", exclude=("normal",), progress=False, threads=1)
+dsmc_viscosity = _simulation("deltagas.dsmc:shear_wave", progress=False, threads=1)  # one design point
+md_steady = _simulation("deltagas.md:run_steady", progress=False)
+md_viscosity = _simulation("deltagas.md:run_viscosity", progress=False)
 
 
-@_simulation("deltagas.md:run_steady", fixed=("seed", "progress"))
-def md_steady(params: dict, seed: int) -> dict:
-    """Event-driven MD steady state (:class:`deltagas.md.MDSteadyResult` as a dict)."""
-    from .. import md
-
-    return md.run_steady(**params, seed=seed, progress=False).as_dict()
-
-
-@_simulation("deltagas.md:run_viscosity", fixed=("seed", "progress"))
-def md_viscosity(params: dict, seed: int) -> dict:
-    """Event-driven MD shear viscosity (:class:`deltagas.md.MDViscosityResult` as a dict)."""
-    from .. import md
-
-    return md.run_viscosity(**params, seed=seed, progress=False).as_dict()
-
-
-@_simulation("deltagas.steady:steady_state", fixed=())
 def theory_steady(params: dict, seed: int) -> dict:
     """The theory's steady state (no randomness; ``seed`` is ignored)."""
     from ..steady import steady_state
 
     return steady_state(params["alpha"], params.get("dim", 2), params.get("method", "closed"),
                         params.get("formulas")).as_dict()
+
+
+theory_steady.target = "deltagas.steady:steady_state"
+theory_steady.fixed = ()
 
 
 def test_echo(params: dict, seed: int) -> dict:
