@@ -167,3 +167,20 @@ def test_example_sweeps_build(path):
     spec = load_sweep(path)
     jobs = spec.jobs()
     assert jobs and len(set(jobs)) == len(jobs)
+
+
+def test_sweep_cli_on_a_running_scheduler(tmp_path, capsys):
+    """``--scheduler ADDRESS`` submits to the user's cluster (here a LocalCluster) and leaves it running."""
+    distributed = pytest.importorskip("distributed")
+    f = tmp_path / "echo.toml"
+    f.write_text('[sweep]\nname = "e"\nkind = "test.echo"\nseeds = [3]\nstore = "%s"\n[grid]\nx = [0.1, 0.2]\n'
+                 % (tmp_path / "s"))
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster:
+        assert main(["sweep", str(f), "--scheduler", cluster.scheduler_address, "--quiet", "--json"]) == 0
+        out = json.loads(capsys.readouterr().out)
+        assert out["ran"] == 2 and out["failed"] == 0
+        with distributed.Client(cluster) as client:  # the cluster is still up
+            assert client.submit(sum, [1, 2]).result() == 3
+    pids = {r["results"]["pid"] for r in Store(tmp_path / "s").all_records()}
+    assert os.getpid() not in pids
