@@ -403,7 +403,7 @@ def run_validation(out="results/validate", quick: bool = False, executor=None, *
     out : path
         Output folder: ``store/`` (the job records), ``figures/``, ``report.md``, ``validation.json/.csv``.
     quick : bool
-        The quick campaign (minutes on 2 cores) instead of the full one (about an hour and a half).
+        The quick campaign (about 4 minutes on 2 cores) instead of the full one (about 27 minutes).
     executor : concurrent.futures.Executor or dask.distributed.Client, optional
         Where the jobs run (default: a local process pool of ``max_workers`` processes).
     campaign : str, optional
