@@ -73,6 +73,10 @@ DSMC_DTAU = 0.2
 DSMC_MAX_DTAU = 2.0
 #: Candidates drawn and prefetched ahead of processing in the collision kernel (speed only, never results).
 DSMC_BATCH = 64
+#: Groups (replicas, cells) whose velocities take at most this many bytes are treated as cache-resident by the
+#: collision kernel (vectorised random numbers, no prefetch); results do not depend on it.  2 MiB: the L2
+#: cache of one core of the development machine.
+DSMC_IN_CACHE_BYTES = 2**21
 #: Kernel work per chunk, in collisions per replica (the unit of progress, interruption and checkpoints).
 DSMC_CHUNK_COLLISIONS = 5_000_000
 #: Seconds between periodic checkpoints of a run given a checkpoint path.

@@ -24,14 +24,26 @@ def _setup(R=2, per_cell=30, n_cells=40, kl=0.3, seed=3):
     return x, v, length, k, n_cells
 
 
-def _chunk(x, v, length, k, n_cells, per_cell, n_steps, alpha=1.0, delta=0.0, sample_every=1, seed=3, dt=0.1):
+def _chunk(x, v, length, k, n_cells, per_cell, n_steps, alpha=1.0, delta=0.0, sample_every=1, seed=3, dt=0.1,
+           cache_bytes=2**21):
     R, n = x.shape
     tau = 1 / (frequency_constant(2) * math.sqrt(2.0))
     rec = np.zeros((R, n_steps // sample_every, K.N_SREC))
     K.shear_chunk(x, v, np.empty_like(x), np.empty_like(v), np.zeros((R, n_cells + 1), np.int64),
                   np.zeros((R, n_cells + 1), np.int64), seed, 0, n_steps, sample_every, 0, alpha, delta, length,
-                  n_cells, beta(2) / per_cell, dt * tau, k, 64, rec)
+                  n_cells, beta(2) / per_cell, dt * tau, k, 64, rec, cache_bytes)
     return rec
+
+
+def test_shear_kernel_paths_draw_the_same_numbers():
+    """Cells drawn the cache-resident way and the prefetching way give bit-identical runs."""
+    x0, v0, length, k, n_cells = _setup(3, 40, 30)
+    out = []
+    for cache_bytes in (2**21, 0):
+        x, v = x0.copy(), v0.copy()
+        out.append((_chunk(x, v, length, k, n_cells, 40, 20, alpha=0.9, delta=0.3, cache_bytes=cache_bytes), x, v))
+    for a, b in zip(out[0], out[1]):
+        np.testing.assert_array_equal(a, b)
 
 
 def test_momentum_book_keeping_is_exact_and_conservation_holds():

@@ -69,14 +69,30 @@ def test_collision_vector_has_the_hard_sphere_kernel_density(dim):
     assert stats.kstest(wrong, stats.uniform(-1, 2).cdf if dim == 2 else stats.uniform(0, 1).cdf).pvalue < 1e-6
 
 
-def _run_kernel(v, alpha, delta, n_steps, seed=1, dtau=0.5, dt_fixed=0.0, step0=0, batch=64, density=1.0):
+def _run_kernel(v, alpha, delta, n_steps, seed=1, dtau=0.5, dt_fixed=0.0, step0=0, batch=64, density=1.0,
+                cache_bytes=2**21):
     R, N, d = v.shape
     pair_rate = density * beta(d) / (N - 1)
     nu_unit = frequency_constant(d) * density * math.sqrt(2.0)
     rec = np.zeros((R, n_steps, K.N_REC))
     K.homogeneous_chunk(v, seed, step0, n_steps, 0, alpha, delta, 1.0, pair_rate, nu_unit, dtau, dt_fixed, batch,
-                        rec)
+                        rec, cache_bytes)
     return rec
+
+
+def test_cache_resident_and_prefetching_paths_draw_the_same_numbers(dim):
+    """The two ways of drawing a batch of candidates (vectorised for cache-resident groups, prefetching for
+    large ones) give bit-identical runs, for any batch length."""
+    ref = _maxwell(2, 500, dim)
+    runs = []
+    for cache_bytes, batch in ((2**21, 64), (0, 64), (0, 7), (2**21, 1)):
+        v = ref.copy()
+        rec = _run_kernel(v, 0.8, 0.5, 6, cache_bytes=cache_bytes, batch=batch)
+        runs.append((v, rec))
+    for v, rec in runs[1:]:
+        np.testing.assert_array_equal(v, runs[0][0])
+        np.testing.assert_array_equal(rec, runs[0][1])
+    assert runs[0][1][:, :, K.REC_NCOLL].sum() > 1000
 
 
 def _maxwell(R, N, d, seed=3, temperature=1.0, kind=0):

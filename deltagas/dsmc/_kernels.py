@@ -45,6 +45,7 @@ from numba import njit, prange, types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
+from .. import config
 from .._rng import hash4, mix64, normal_pair
 
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
@@ -178,7 +179,7 @@ def _speed2(v, i, dim, wx, wy, wz):
 # ------------------------------------------------------------------------- collisions in a group
 @njit(cache=True)
 def collide_group(v, vflat, start, count, dim, wx, wy, wz, smax, pair_rate, dt, alpha, delta,
-                  seed, tag_a, step, group, bi, bj, bu, acc, xr, kwave):
+                  seed, tag_a, step, group, bi, bj, bu, acc, xr, kwave, cache_bytes):
     """Collisions of the particles ``v[start:start + count]`` during a time ``dt`` (majorant thinning).
 
     Parameters
@@ -191,11 +192,16 @@ def collide_group(v, vflat, start, count, dim, wx, wy, wz, smax, pair_rate, dt, 
         lambda * sigma_T: candidates are proposed at rate count (count - 1)/2 * pair_rate * 2 smax.
     tag_a : int
         Second key word (stream tag base incl. the replica); tags TAG_PAIRS, TAG_SIGMA, TAG_ROUND are added.
-    bi, bj, bu : work arrays of the batch length (int64, int64, float64).
+    bi, bj : int64 work arrays of the batch length; bu : float64 work array of 3 x the batch length.
     acc : float64 array (N_ACC,), accumulated: candidates, collisions, sum |g.s|, sum (g.s)^2, bound raises,
         and (if ``kwave`` != 0) the collisional transfer sum dv_y,i (sin(k x_i) - sin(k x_j)) / k, where
         ``xr`` holds the positions (the y-momentum moved from x_j to x_i by the collision; see
         :mod:`deltagas.dsmc.inhomogeneous`).
+    cache_bytes : int
+        Groups whose velocities take at most this many bytes are treated as cache-resident: the random numbers
+        of a batch are drawn in flat loops the compiler vectorises, without prefetch (+10-20 % at N = 1e4 and
+        1e5 in d = 2); larger groups prefetch each pair as it is drawn, the hashing of the next candidates
+        hiding the memory latency.  The numbers drawn, hence the results, are the same either way.
 
     Returns the final bound s_max.
     """
@@ -215,25 +221,38 @@ def collide_group(v, vflat, start, count, dim, wx, wy, wz, smax, pair_rate, dt, 
     m_end = c0 + stochastic_round(rate * t_rem, stream_uniform(base_r, nround))
     nround += 1
     cm1 = count - 1
+    in_cache = count * dim * 8 <= cache_bytes
     c = 0
     while c < m_end:
         nb = min(batch, m_end - c)
-        # phase A: draw the batch and prefetch its particles
-        for q in range(nb):
-            kk = 3 * (c + q)
-            ii = int(stream_uniform(base_p, kk) * count)
-            if ii >= count:
-                ii = count - 1
-            jj = int(stream_uniform(base_p, kk + 1) * cm1)
-            if jj >= cm1:
-                jj = cm1 - 1
-            if jj >= ii:
-                jj += 1
-            bi[q] = start + ii
-            bj[q] = start + jj
-            bu[q] = stream_uniform(base_p, kk + 2)
-            _prefetch(vflat, (start + ii) * dim)
-            _prefetch(vflat, (start + jj) * dim)
+        # phase A: draw the batch (3 uniforms per candidate at counters 3c, 3c + 1, ...).  Groups that fit
+        # in cache: flat loops the compiler vectorises.  Larger groups: one loop that prefetches each pair
+        # as it is drawn (the hashing of the next candidates hides the memory latency).  Same numbers.
+        if in_cache:
+            k3 = 3 * c
+            for t in range(3 * nb):
+                bu[t] = stream_uniform(base_p, k3 + t)
+            for q in range(nb):
+                ii = min(int(bu[3 * q] * count), count - 1)
+                jj = min(int(bu[3 * q + 1] * cm1), cm1 - 1)
+                bi[q] = start + ii
+                bj[q] = start + jj + (1 if jj >= ii else 0)
+        else:
+            for q in range(nb):
+                kk = 3 * (c + q)
+                ii = int(stream_uniform(base_p, kk) * count)
+                if ii >= count:
+                    ii = count - 1
+                jj = int(stream_uniform(base_p, kk + 1) * cm1)
+                if jj >= cm1:
+                    jj = cm1 - 1
+                if jj >= ii:
+                    jj += 1
+                bi[q] = start + ii
+                bj[q] = start + jj
+                bu[3 * q + 2] = stream_uniform(base_p, kk + 2)
+                _prefetch(vflat, (start + ii) * dim)
+                _prefetch(vflat, (start + jj) * dim)
         # phase B: the candidates in order, with the current velocities
         restarted = False
         for q in range(nb):
@@ -246,7 +265,7 @@ def collide_group(v, vflat, start, count, dim, wx, wy, wz, smax, pair_rate, dt, 
             if dim == 3:
                 gz = v[i, 2] - v[j, 2]
                 g2 += gz * gz
-            u = bu[q] * gmax
+            u = bu[3 * q + 2] * gmax
             if u * u >= g2:  # reject with probability 1 - |g| / g_max
                 continue
             g = math.sqrt(g2)
@@ -371,7 +390,7 @@ def measure(v, out):
 
 @njit(cache=True, parallel=True)
 def homogeneous_chunk(v, seed, step0, n_steps, replica0, alpha, delta, mass, pair_rate, nu_unit, dtau,
-                      dt_fixed, batch, rec):
+                      dt_fixed, batch, rec, cache_bytes=config.DSMC_IN_CACHE_BYTES):
     """Advance every replica of v (R, N, d) by ``n_steps`` steps; record each step into rec (R, n_steps, N_REC).
 
     Step ``s`` lasts dt = dtau / nu_E(T_s) (dtau mean free times at the temperature T_s at its start,
@@ -385,7 +404,7 @@ def homogeneous_chunk(v, seed, step0, n_steps, replica0, alpha, delta, mass, pai
         vflat = vr.reshape(N * d)
         bi = np.empty(batch, np.int64)
         bj = np.empty(batch, np.int64)
-        bu = np.empty(batch)
+        bu = np.empty(3 * batch)
         acc = np.zeros(N_ACC)
         no_x = np.zeros(1)
         tag_a = TAG_STRIDE * (replica0 + r)
@@ -405,7 +424,7 @@ def homogeneous_chunk(v, seed, step0, n_steps, replica0, alpha, delta, mass, pai
             for a in range(N_ACC):
                 acc[a] = 0.0
             collide_group(vr, vflat, 0, N, d, 0.0, 0.0, 0.0, smax, pair_rate, dt, alpha, delta,
-                          seed, tag_a, step0 + s, 0, bi, bj, bu, acc, no_x, 0.0)
+                          seed, tag_a, step0 + s, 0, bi, bj, bu, acc, no_x, 0.0, cache_bytes)
             out[REC_DT] = dt
             out[REC_NCAND] = acc[ACC_NCAND]
             out[REC_NCOLL] = acc[ACC_NCOLL]
@@ -434,7 +453,7 @@ def _cell_of(x, inv_dx, n_cells):
 
 @njit(cache=True, parallel=True)
 def shear_chunk(x, v, xb, vb, counts, offsets, seed, step0, n_steps, sample_every, replica0, alpha,
-                delta, length, n_cells, pair_rate, dt, k, batch, rec):
+                delta, length, n_cells, pair_rate, dt, k, batch, rec, cache_bytes=config.DSMC_IN_CACHE_BYTES):
     """Advance every replica of the 1-d-in-space, 2-d-in-velocity periodic DSMC by ``n_steps`` steps of dt.
 
     x (R, N) positions in [0, length), v (R, N, 2) velocities; xb, vb same-shape buffers; counts,
@@ -459,7 +478,7 @@ def shear_chunk(x, v, xb, vb, counts, offsets, seed, step0, n_steps, sample_ever
         off = offsets[r]
         bi = np.empty(batch, np.int64)
         bj = np.empty(batch, np.int64)
-        bu = np.empty(batch)
+        bu = np.empty(3 * batch)
         acc = np.zeros(N_ACC)
         acc_sample = np.zeros(N_ACC)
         cell_of = np.empty(N, np.int64)
@@ -531,7 +550,8 @@ def shear_chunk(x, v, xb, vb, counts, offsets, seed, step0, n_steps, sample_ever
                     if q > q_max:
                         q_max = q
                 collide_group(vr, vflat, start, n_c, 2, wx, wy, 0.0, math.sqrt(q_max) * (1.0 + 1e-12),
-                              pair_rate, dt, alpha, delta, seed, tag_a, step, c, bi, bj, bu, acc, xr, k)
+                              pair_rate, dt, alpha, delta, seed, tag_a, step, c, bi, bj, bu, acc, xr, k,
+                              cache_bytes)
             for a in range(N_ACC):
                 acc_sample[a] += acc[a]
             if sampling:

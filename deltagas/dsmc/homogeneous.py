@@ -287,7 +287,7 @@ def simulate(alpha, delta=0.0, dim=2, n=None, replicas=1, seed=0, temperature=1.
 
     def advance(arrays, step0, nst):
         K.homogeneous_chunk(arrays["v"], seed, step0, nst, 0, alpha, delta, mass, pair_rate, nu_unit, dtau, 0.0,
-                            batch, arrays["rec"][:, step0:step0 + nst])
+                            batch, arrays["rec"][:, step0:step0 + nst], config.DSMC_IN_CACHE_BYTES)
 
     arrays, status = run_chunked(kind, params, n_steps, chunk_steps, init, advance, ("v",),
                                  checkpoint=checkpoint, resume=resume, max_chunks=max_chunks,

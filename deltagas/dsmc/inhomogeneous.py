@@ -280,7 +280,7 @@ def shear_wave(alpha, k_l=0.2, cell=None, dt=None, per_cell=None, u0=None, repli
         if ns > 0:
             K.shear_chunk(arrays["x"], arrays["v"], xb, vb, counts, offsets, seed, s0, ns, per, 0, alpha, delta,
                           length, n_cells, pair_rate, dt_phys, k, batch,
-                          arrays["rec"][:, s0 // per:(s0 + ns) // per])
+                          arrays["rec"][:, s0 // per:(s0 + ns) // per], config.DSMC_IN_CACHE_BYTES)
 
     def advance(arrays, s0, ns):
         end_step = s0 + ns
