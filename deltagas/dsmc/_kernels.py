@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 from llvmlite import ir
 from numba import njit, prange, types
@@ -89,6 +90,11 @@ def _prefetch(typingctx, arr, idx):
         return context.get_dummy_value()
 
     return sig, codegen
+
+
+if numba.config.DISABLE_JIT:  # pure-Python runs (coverage): an intrinsic cannot run there; a hint may vanish
+    def _prefetch(arr, idx):  # noqa: F811
+        """No-op stand-in of the prefetch hint under NUMBA_DISABLE_JIT=1."""
 
 
 @njit(cache=True, inline="always")
