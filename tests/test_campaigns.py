@@ -182,5 +182,6 @@ def test_sweep_cli_on_a_running_scheduler(tmp_path, capsys):
         assert out["ran"] == 2 and out["failed"] == 0
         with distributed.Client(cluster) as client:  # the cluster is still up
             assert client.submit(sum, [1, 2]).result() == 3
+            worker_pids = set(client.run(os.getpid).values())
     pids = {r["results"]["pid"] for r in Store(tmp_path / "s").all_records()}
-    assert os.getpid() not in pids
+    assert pids <= worker_pids  # ran in the cluster's worker, not in a local pool
