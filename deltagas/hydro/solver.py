@@ -117,25 +117,17 @@ def _v_str(v, path):
     return v
 
 
-def _v_alpha(v, path):
-    try:
-        return check_alpha(v)
-    except ValueError as exc:
-        raise _err(path, str(exc)) from None
+def _v_checked(check):
+    """A validator from one of deltagas._validation's checks (its message, prefixed with the key path)."""
+    def f(v, path):
+        try:
+            return check(v)
+        except ValueError as exc:
+            raise _err(path, str(exc)) from None
+    return f
 
 
-def _v_dim(v, path):
-    try:
-        return check_dim(v)
-    except ValueError as exc:
-        raise _err(path, str(exc)) from None
-
-
-def _v_formulas(v, path):
-    try:
-        return check_formulas(v)
-    except ValueError as exc:
-        raise _err(path, str(exc)) from None
+_v_alpha, _v_dim, _v_formulas = _v_checked(check_alpha), _v_checked(check_dim), _v_checked(check_formulas)
 
 
 def _v_temperature(v, path):
