@@ -423,7 +423,7 @@ def run_validation(out="results/validate", quick: bool = False, executor=None, *
     jobs = [j for s in order for j in sections[s]]
     sweep = run_sweep(jobs, store, executor, max_workers=max_workers, retries=retries, progress=progress)
     recs = {s: _records(store, sections[s]) for s in sections}
-    comps, files = [], []
+    files = []
     c_st, points = _analyse_steady(recs["steady"])
     c_rel, collapses, f_rel = _analyse_relax(recs["relax"], fig_dir, formats)
     c_vis, visc_rows, visc_points, f_vis = _analyse_viscosity(recs["viscosity"], fig_dir, formats)

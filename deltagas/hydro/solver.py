@@ -130,20 +130,19 @@ def _v_checked(check):
 _v_alpha, _v_dim, _v_formulas = _v_checked(check_alpha), _v_checked(check_dim), _v_checked(check_formulas)
 
 
-def _v_temperature(v, path):
-    if v == "steady":
-        return v
-    if isinstance(v, str):
-        raise _err(path, f"must be \"steady\" or a temperature > 0, got {v!r}")
-    return _num(v, path, positive=True)
+def _v_word_or_positive(word, what):
+    """A validator accepting the keyword ``word`` or a number > 0 (``what``: its name in the message)."""
+    def f(v, path):
+        if v == word:
+            return v
+        if isinstance(v, str):
+            raise _err(path, f"must be \"{word}\" or {what} > 0, got {v!r}")
+        return _num(v, path, positive=True)
+    return f
 
 
-def _v_dt(v, path):
-    if v == "auto":
-        return v
-    if isinstance(v, str):
-        raise _err(path, f"must be \"auto\" or a time step > 0, got {v!r}")
-    return _num(v, path, positive=True)
+_v_temperature = _v_word_or_positive("steady", "a temperature")
+_v_dt = _v_word_or_positive("auto", "a time step")
 
 
 def _v_list(item, nmin=1, nmax=2):
