@@ -35,6 +35,7 @@ class ResultMixin:
     _table_keys: tuple = ()
 
     def as_dict(self) -> dict:
+        """Every public field as plain JSON types (arrays as lists, NaN as None), nested results included."""
         return jsonable(self)
 
     @classmethod
@@ -69,9 +70,11 @@ class ResultMixin:
         return cls(**kw)
 
     def to_json(self, **kw) -> str:
+        """:meth:`as_dict` as a JSON string (indent 2 unless ``kw`` says otherwise; ``kw`` go to ``json.dumps``)."""
         return json.dumps(self.as_dict(), **({"indent": 2} | kw))
 
     def table(self) -> str:
+        """A readable two-column table of the fields (what ``str()`` and the command line print)."""
         d = self.as_dict()
         unc = d.get("uncertainty") or {}
         keys = self._table_keys or [k for k in d if k != "uncertainty"]

@@ -103,6 +103,7 @@ def _minimum(key):
     return check
 
 
+#: The claims, in the order of the report: (key, the claim as the seed states it, its check).
 CLAIMS = (
     ("ns_decrease", "eta_bar, kappa_bar and mu_bar decrease monotonically with Delta* (d=2, alpha=0.8, 0.9, "
      "over the plotted range)", _decrease),

@@ -6,7 +6,9 @@ import math
 
 import numpy as np
 
-from ._results import MeanErr  # noqa: F401  (the estimate type of this module, defined with the results)
+from ._results import MeanErr  # the estimate type of this module, defined with the results
+
+__all__ = ["MeanErr", "block_average", "block_scan", "combine"]
 
 
 def block_average(samples, n_blocks: int = 16) -> MeanErr:

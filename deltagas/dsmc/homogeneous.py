@@ -1,7 +1,7 @@
 """Homogeneous DSMC of the Delta-model Boltzmann equation (2.1)-(2.2): steady state, homogeneous
 hydrodynamics (relaxation onto the normal solution) and the homogeneous cooling state.
 
-The solver (:mod:`deltagas.dsmc._kernels`) simulates the N-particle Kac process of the spatially
+The solver (``deltagas.dsmc._kernels``) simulates the N-particle Kac process of the spatially
 homogeneous equation exactly (majorant thinning of the hard-sphere kernel Theta(-g.s)|g.s|, collision rule
 (2.7)-(2.8)); its only approximations are the finite N (corrections O(1/N)) and statistics.  Time advances
 in steps of ``dtau`` mean free times at the current temperature (the record interval; it is not a
@@ -245,7 +245,7 @@ def simulate(alpha, delta=0.0, dim=2, n=None, replicas=1, seed=0, temperature=1.
     density, sigma, mass : float
         n, sigma, m (only n sigma^(d-1) matters for the homogeneous equation).
     checkpoint, resume, max_chunks, progress, callback
-        See :func:`deltagas.dsmc._runner.run_chunked`.
+        See ``deltagas.dsmc._runner.run_chunked``.
     threads : int, optional
         numba threads (results do not depend on it).
     batch, chunk_steps : int, optional
@@ -419,7 +419,7 @@ def steady(alpha, dim=2, n=None, replicas=None, seed=0, delta=1.0, dtau=None, t_
     the larger of config.DSMC_EQUIL_MFT / DSMC_RUN_MFT mean free times and config.DSMC_EQUIL_RELAX /
     DSMC_RUN_RELAX theoretical relaxation times of T, :func:`temperature_relaxation_time`).  Errors:
     ``n_blocks`` block averages per replica, pooled over the replicas (the error inflated if the replica
-    means disagree; see :func:`_block_stats`).  ``theory``: the theory of the comparison and of T_st
+    means disagree; see ``_block_stats``).  ``theory``: the theory of the comparison and of T_st
     (default: first Sonine).
 
     Other keywords (checkpoint, resume, progress, threads, max_chunks, ...) go to :func:`simulate`.

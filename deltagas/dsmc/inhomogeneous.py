@@ -6,7 +6,7 @@ Method
 Particles have a position x in [0, L) (the system is homogeneous in y, so y is not tracked) and a 2-d
 velocity.  A step of length dt is Bird's scheme: free streaming x += v_x dt (periodic), sorting into
 ``n_cells`` slabs of width dx = L / n_cells, and the collisions of each cell during dt by the exact-majorant
-pair process of :mod:`deltagas.dsmc._kernels` with Bird's pair rate n sigma_T / <N_cell> (so a particle
+pair process of ``deltagas.dsmc._kernels`` with Bird's pair rate n sigma_T / <N_cell> (so a particle
 collides at the local Boltzmann rate).  Collision partners are any two particles of a cell, so the
 transport coefficients carry the known O(dx^2) and O(dt^2) errors of DSMC; they are measured and removed by
 extrapolation (:func:`viscosity`).

@@ -151,7 +151,7 @@ def fit_complex_exponential(t, a, t_min: float | None = None, t_max: float | Non
 
 def fit_damped_cosine(t, y, sigma=None, guess=None) -> Fit:
     """Least-squares fit of a real signal y = A exp(r t) cos(w t + phi) (+ nothing else) with
-    :func:`scipy.optimize.curve_fit`; errors from the covariance (scaled by the residuals unless
+    ``scipy.optimize.curve_fit``; errors from the covariance (scaled by the residuals unless
     ``sigma`` is given)."""
     from scipy.optimize import curve_fit
 

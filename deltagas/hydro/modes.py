@@ -7,15 +7,15 @@ Linearising (2.17)-(2.19) with (2.26), (2.27) and (3.1) about n = n_H, u = 0, T 
   (2.34)), velocities in v0 = (2 T_st/m)^(1/2) = l nu;  fields delta n/n_H, delta u/v0, delta T/T_st;
 * the reduced transport coefficients at Delta*_st (c_eta, c_kappa: :mod:`deltagas.hydro.closure`)
 
-  =========  =====================================  ===================================================
-  nu_s       c_eta eta_bar                          kinematic shear viscosity eta/(m n_H l v0)
-  nu_l       2 (d-1)/d nu_s                         longitudinal viscosity, from (2.26)
-  D          (2/d) c_kappa kappa_bar                heat diffusion, (2/(n d)) kappa k^2 in (2.19)
-  M          (2/d) c_kappa mu_bar                   density -> temperature coupling, (2/(n d)) mu k^2
-  b          2/d + zeta_1                           pressure work plus the Euler term (3.1)
-  z_T        (T/nu) d zeta^(0)/dT = -(Delta*/2) d zeta0_bar/d Delta*   (total derivative, reading R3)
-  z_n        (n/nu) d zeta^(0)/dn = zeta0_bar(Delta*_st) = 0
-  =========  =====================================  ===================================================
+  ====  ======================================================  =================================================
+  nu_s  c_eta eta_bar                                           kinematic shear viscosity eta/(m n_H l v0)
+  nu_l  2 (d-1)/d nu_s                                          longitudinal viscosity, from (2.26)
+  D     (2/d) c_kappa kappa_bar                                 heat diffusion, (2/(n d)) kappa k^2 in (2.19)
+  M     (2/d) c_kappa mu_bar                                    density -> temperature coupling, (2/(n d)) mu k^2
+  b     2/d + zeta_1                                            pressure work plus the Euler term (3.1)
+  z_T   (T/nu) d zeta^(0)/dT = -(Delta*/2) d zeta0_bar/dDelta*  total derivative, reading R3
+  z_n   (n/nu) d zeta^(0)/dn = zeta0_bar(Delta*_st) = 0
+  ====  ======================================================  =================================================
 
 * transverse (shear) modes, d-1 of them: lambda = -nu_s k^2, i.e. -eta k^2/(m n_H) exactly;
 * longitudinal modes (delta n, delta u_par, delta T), lambda v = L(k) v with

@@ -2,7 +2,7 @@
 
 Fields n, u_x, u_y, T on a periodic 1-D (x) or 2-D (x, y) box; the gas itself may be d = 2 or 3
 (velocity components out of the plane of the box stay zero).  The method (details in docs/hydro.md and
-:mod:`deltagas.hydro._fv`):
+``deltagas.hydro._fv``):
 
 * conservative finite volumes for (n, n u, E), second-order MUSCL reconstruction of (n, u, p) with a slope
   limiter, HLLC interface fluxes for the Euler part (exact for isolated shear and contact waves), central

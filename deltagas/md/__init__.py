@@ -2,7 +2,7 @@
 
 Exact event-driven dynamics in a periodic box with the collision rule (2.7)-(2.8) of the seed (alpha = 1,
 Delta = 0: elastic hard spheres): cell lists, a one-event-per-particle tournament-tree calendar with lazy
-invalidation by collision counters, lazy streaming, all in numba (:mod:`deltagas.md._kernels`).  See
+invalidation by collision counters, lazy streaming, all in numba (``deltagas.md._kernels``).  See
 ``docs/md.md`` for the algorithm, units, round-off strategy and validation.
 
 Public API

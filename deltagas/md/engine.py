@@ -1,6 +1,6 @@
 """Event-driven molecular dynamics of Delta-model disks (d = 2) and spheres (d = 3) in a periodic box.
 
-:class:`EventDrivenMD` is a thin, validated layer over the numba kernels of :mod:`deltagas.md._kernels`
+:class:`EventDrivenMD` is a thin, validated layer over the numba kernels of ``deltagas.md._kernels``
 (cell lists, one-event-per-particle tournament-tree calendar with lazy invalidation, lazy streaming,
 periodic renumbering of the particles in cell order; arrays handed out are always in the original
 particle order).  The
@@ -392,6 +392,8 @@ class EventDrivenMD:
         return float(r), i, j
 
     def assert_no_overlap(self, tol=None):
+        """The smallest pair distance (in sigma); :class:`OverlapError` if it is below 1 - ``tol``
+        (default ``config.MD_OVERLAP_TOL``)."""
         tol = config.MD_OVERLAP_TOL if tol is None else tol
         r, i, j = self.min_distance()
         if r < 1.0 - tol:

@@ -2,7 +2,7 @@
 then melted by elastic dynamics), Maxwellian velocities at T0 with zero total momentum, and saving/loading
 configurations.
 
-Every random number is keyed by (seed, stream, particle, component) through :mod:`deltagas._rng`, so a
+Every random number is keyed by (seed, stream, particle, component) through ``deltagas._rng``, so a
 configuration depends only on its arguments.
 """
 

@@ -184,6 +184,7 @@ class MeanSquareDisplacement:
             self.step = 0
 
     def add(self, unwrapped):
+        """Take the unwrapped positions (n, dim) of the next time step."""
         r = np.asarray(unwrapped, dtype=float)
         s = self.step
         if s % self.origin_every == 0:

@@ -306,6 +306,7 @@ class Theory(abc.ABC):
     is shared.  Theories compare equal when their class and options are equal.
     """
 
+    #: the name of the theory (``--theory NAME``, the key of the registry, every result's ``theory`` record)
     name: ClassVar[str] = "theory"
     #: the velocity moments of f^(0) the theory carries (keys of every ``moments`` mapping)
     moment_names: ClassVar[tuple[str, ...]] = ("a2",)

@@ -24,7 +24,7 @@ is started on the slow manifold y = -p/q at ``x_max`` and integrated towards the
 solution is well defined (near the node) and grows where it is not.
 
 Numerics: the equation is marched on a grid in s, graded towards nodes, by an exponential integrator
-(:func:`deltagas.theory._ode_kernels.exp_linear_march`, L-stable, second order) on two nested grids combined by
+(``deltagas.theory._ode_kernels.exp_linear_march``, L-stable, second order) on two nested grids combined by
 Richardson extrapolation; the difference of the two is kept as the numerical part of the uncertainty.
 Across a node (a window of half width ``config.NODE_HALF_WIDTH`` in s) the solution is bridged by the
 quadratic through the two one-sided values and the common node value -p/q, so values are defined (no

@@ -428,7 +428,7 @@ def closed_forms(quantity, alpha, delta_star, dim):
     Returns
     -------
     printed, verified : tuple of float
-        One value per reported part (see :attr:`Quantity.parts`).
+        One value per reported part (see ``Quantity.parts``).
     """
     q = get_quantity(quantity)
     if q.closed_form is None:
