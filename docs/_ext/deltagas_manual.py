@@ -356,9 +356,11 @@ def _resolve(inv: Inventory, text: str) -> tuple[str, str] | None:
         owner = None
         for k, attr in enumerate(rest):
             if not hasattr(obj, attr):
-                if inspect.isclass(obj) and k == len(rest) - 1 and id(obj) in inv.canonical and any(
-                        attr in getattr(c, "__annotations__", {}) for c in obj.__mro__):
-                    return "obj", inv.canonical[id(obj)]  # a field without a class attribute: the class
+                if inspect.isclass(obj) and k == len(rest) - 1 and id(obj) in inv.canonical and (
+                        any(attr in getattr(c, "__annotations__", {}) for c in obj.__mro__)
+                        or f"``{attr}``" in (obj.__doc__ or "")):
+                    # a field or an instance attribute (documented in the class docstring): the class
+                    return "obj", inv.canonical[id(obj)]
                 obj = None
                 break
             owner, obj = obj, getattr(obj, attr)
