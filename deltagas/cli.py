@@ -61,7 +61,7 @@ def _print(result, as_json):
 def cmd_reproduce(args):
     from .figures import reproduce
 
-    res = reproduce(args.out, dim=args.dim, formats=tuple(args.formats.split(",")), progress=not args.quiet)
+    res = reproduce(args.out, dim=args.dim, formats=args.formats, progress=not args.quiet)
     if args.json:
         print(res.to_json())
     else:
@@ -99,12 +99,16 @@ def cmd_verify_seed(args):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="deltagas", description="Kinetic theory of the Delta-model of a confined granular gas.")
+    p = _Parser(prog="deltagas", description="Kinetic theory and simulation of the Delta-model of a confined "
+                "quasi-two-dimensional granular gas.",
+                epilog="Every subcommand has its own --help (deltagas dsmc steady --help).  Bad input exits with "
+                "status 2 and one line naming the parameter.  The manual: README.md, docs/ (python -m sphinx -b "
+                "html docs build/manual).")
     p.add_argument("--version", action="version", version=f"deltagas {__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     r = sub.add_parser("reproduce", help="regenerate Figs. 1-9 of the seed, their data and a summary table")
-    r.add_argument("--out", default="results", help="output folder (default: results/)")
+    r.add_argument("--out", default="results", metavar="DIR", help="output folder (default results/)")
     r.add_argument("--dim", type=int, default=2, help="dimension d (default 2, as in the seed)")
     r.add_argument("--formats", default="png,pdf", help="comma-separated figure formats (default png,pdf)")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -114,7 +118,8 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("steady", help="coefficients of the homogeneous steady state")
     s.add_argument("--alpha", type=float, required=True, help="restitution coefficient, 0 < alpha <= 1")
     s.add_argument("--method", default="closed", choices=("closed", "normal"),
-                   help="a2 from (4.5) (closed, the seed's Sec. 4) or from the normal solution")
+                   help="a2 from (4.5) (closed, the default: the seed's Sec. 4) or from the normal solution "
+                        "of (ap1.14) (normal)")
     _add_common(s)
     s.set_defaults(func=cmd_steady)
 
@@ -129,9 +134,11 @@ def build_parser() -> argparse.ArgumentParser:
     c.set_defaults(func=cmd_coefficients)
 
     v = sub.add_parser("verify-seed", help="check the printed collision integrals against an independent evaluation")
-    v.add_argument("--method", default="quadrature", choices=("quadrature", "montecarlo", "both"))
-    v.add_argument("--samples", type=int, default=None, help="Monte Carlo samples per integral")
-    v.add_argument("--seed", type=int, default=None, help="Monte Carlo seed")
+    v.add_argument("--method", default="quadrature", choices=("quadrature", "montecarlo", "both"),
+                   help="independent evaluation: deterministic quadrature (default), Monte Carlo, or both")
+    v.add_argument("--samples", type=int, default=None,
+                   help=f"Monte Carlo samples per integral and point (default {config.MC_SAMPLES})")
+    v.add_argument("--seed", type=int, default=None, help="Monte Carlo seed (default 0); equal seeds give equal runs")
     v.add_argument("--dims", type=int, nargs="+", default=[2, 3], help="dimensions (default 2 3)")
     v.add_argument("--json", action="store_true", help="print JSON instead of a table")
     v.set_defaults(func=cmd_verify_seed)
@@ -158,6 +165,11 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:  # pragma: no cover
         print("deltagas: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader went away (deltagas ... | head): no traceback
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # nothing left to flush at exit
+        return 0
     return int(rc or 0)
 
 

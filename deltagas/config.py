@@ -51,7 +51,7 @@ def numerics_key() -> tuple:
 # --- verification of the collision integrals (verify/) ---------------------------------------------
 #: Gauss-Legendre order used for the relative-speed and angular quadratures.
 QUADRATURE_ORDER = 48
-#: Monte Carlo samples per integral (verify-seed --mc).
+#: Monte Carlo samples per integral (verify-seed --method montecarlo --samples N).
 MC_SAMPLES = 400_000
 #: A printed formula is flagged when it differs from the independent value by more than
 #: VERIFY_SIGMAS error bars (and by more than VERIFY_ABS_FLOOR in absolute terms).

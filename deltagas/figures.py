@@ -243,6 +243,9 @@ def reproduce(out_dir="results", dim: int = 2, formats=("png", "pdf"), progress:
     """Regenerate Figs. 1-9 of the seed, their CSV data and the steady-state summary into ``out_dir``."""
     from tqdm import tqdm
 
+    from .io import check_formats
+
+    formats = check_formats(formats)
     t0 = time.perf_counter()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

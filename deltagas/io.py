@@ -77,6 +77,22 @@ def pyplot():
     return plt
 
 
+def check_formats(formats) -> tuple[str, ...]:
+    """The figure formats ``formats`` (a sequence or a comma-separated string), each one matplotlib writes;
+    ``ValueError`` naming ``formats`` otherwise (checked before any computation, not at the first save)."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    if isinstance(formats, str):
+        formats = formats.split(",")
+    formats = tuple(f.strip().lower().lstrip(".") for f in formats)
+    known = FigureCanvasBase.get_supported_filetypes()
+    bad = [f for f in formats if f not in known]
+    if not formats or bad:
+        what = f"{', '.join(map(repr, bad))} {'is' if len(bad) == 1 else 'are'} not" if bad else "none given, need"
+        raise ValueError(f"formats: {what} a figure format (one or more of {', '.join(sorted(known))})")
+    return formats
+
+
 def save_figure(fig, path, formats=None, dpi=150, close=True) -> list[Path]:
     """Write ``fig`` atomically.  With ``formats`` (e.g. ``("png", "pdf")``), ``path`` is a folder/name
     stem and one file per format is written; without, the format is the suffix of ``path``.  Returns the

@@ -53,9 +53,10 @@ def cmd_validate(args):
 
 
 def _executor_options(s):
-    s.add_argument("--scheduler", default=None, help="address of a running Dask scheduler (tcp://host:port)")
-    s.add_argument("--workers", type=int, default=None, help="local worker processes (default: all cores)")
-    s.add_argument("--retries", type=int, default=2, help="runs of a lost or failing job before giving up")
+    s.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="address of a running Dask scheduler, tcp://host:port (default: a local process pool)")
+    s.add_argument("--workers", type=int, default=None, help="local worker processes, >= 1 (default: all cores)")
+    s.add_argument("--retries", type=int, default=2, help="runs of a lost or failing job before giving up (default 2)")
     s.add_argument("--quiet", action="store_true", help="no progress bar")
     s.add_argument("--json", action="store_true", help="print the summary as JSON")
 
@@ -65,7 +66,8 @@ def register(sub):
 
     s = sub.add_parser("sweep", help="run a parameter sweep described by a TOML file")
     s.add_argument("file", help="sweep file (TOML: [sweep] kind/seeds, [parameters], [grid])")
-    s.add_argument("--store", default=None, help="results folder (default: the file's store or results/<name>)")
+    s.add_argument("--store", default=None, metavar="DIR",
+                   help="results folder (default: the file's store, else results/<name>)")
     _executor_options(s)
     s.set_defaults(func=cmd_sweep)
 
@@ -73,8 +75,9 @@ def register(sub):
                        description="Run the standard validation campaign (DSMC steady states, relaxation collapse, "
                        "shear viscosity, dilute MD) and write OUT/report.md with figures. Finished jobs are kept "
                        "in OUT/store and reused by a re-run. Exit status 1 if a stated criterion fails.")
-    v.add_argument("--quick", action="store_true", help="the quick campaign (under 10 minutes on 2 cores)")
-    v.add_argument("--out", default="results/validate", help="output folder (default results/validate)")
+    v.add_argument("--quick", action="store_true", help="the quick campaign (32 jobs, about 4 minutes on 2 cores; default: the full one, 80 jobs, "
+                        "about 27 minutes)")
+    v.add_argument("--out", default="results/validate", metavar="DIR", help="output folder (default results/validate)")
     v.add_argument("--theory", nargs="+", default=["first-sonine"], choices=tuple(THEORIES),
                    help="theories beside the particles, the first the primary one (default first-sonine)")
     _executor_options(v)

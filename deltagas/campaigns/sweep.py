@@ -144,6 +144,9 @@ def run_sweep(spec, store=None, executor=None, *, max_workers: int | None = None
     store = store if isinstance(store, Store) else Store(store)
     if retries < 0:
         raise ValueError(f"retries must be >= 0, got {retries}")
+    if max_workers is not None and (isinstance(max_workers, bool) or int(max_workers) != max_workers
+                                    or max_workers < 1):
+        raise ValueError(f"max_workers (--workers) must be an integer >= 1, got {max_workers!r}")
     t0 = time.perf_counter()
     todo = [j for j in dict.fromkeys(jobs) if not store.done(j)]
     skipped = len(set(jobs)) - len(todo)

@@ -25,11 +25,14 @@ def _common(p, dim=True):
     if dim:
         p.add_argument("--dim", type=int, default=2, help="dimension d (2 or 3; default 2)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0); equal seeds give equal runs")
-    p.add_argument("--threads", type=int, default=None, help="numba threads (results do not depend on it)")
+    p.add_argument("--threads", type=int, default=None,
+                   help="numba threads (default: all cores; results do not depend on it)")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
-    p.add_argument("--out", default=None, help="also write the result as JSON to this file")
+    p.add_argument("--out", default=None, metavar="FILE",
+                   help="also write the result as JSON, with parameters, seed and version, to this file")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.add_argument("--checkpoint", default=None, help="checkpoint file (written periodically and on Ctrl-C)")
+    p.add_argument("--checkpoint", default=None, metavar="FILE",
+                   help="checkpoint file (written periodically and on Ctrl-C)")
     p.add_argument("--resume", action="store_true", help="continue from --checkpoint")
     p.add_argument("--max-chunks", type=int, default=None, help=argparse.SUPPRESS)  # stop early (tests)
     p.add_argument("--chunk-steps", type=int, default=None, help=argparse.SUPPRESS)  # chunk length (tests)
@@ -177,7 +180,9 @@ def cmd_figure(args):
     from .homogeneous import steady
     from .inhomogeneous import shear_wave
 
-    formats = tuple(args.formats.split(","))
+    from ..io import check_formats
+
+    formats = check_formats(args.formats)
     if args.source:
         data = json.loads(Path(args.source).read_text())
         data = data.get("result", data)
@@ -212,10 +217,15 @@ def register(subparsers):
     s.add_argument("--n", type=int, default=None, help=f"particles per replica (default {config.DSMC_N})")
     s.add_argument("--replicas", type=int, default=None, help=f"independent replicas (default {config.DSMC_REPLICAS})")
     s.add_argument("--dtau", type=float, default=None, help=f"step, mean free times (default {config.DSMC_DTAU})")
-    s.add_argument("--t-equil", type=float, default=None, help="equilibration, mean free times")
-    s.add_argument("--t-run", type=float, default=None, help="production, mean free times")
+    s.add_argument("--t-equil", type=float, default=None,
+                   help=f"equilibration, mean free times (default: the larger of {config.DSMC_EQUIL_MFT:g} and "
+                        f"{config.DSMC_EQUIL_RELAX:g} relaxation times of T)")
+    s.add_argument("--t-run", type=float, default=None,
+                   help=f"production, mean free times (default: the larger of {config.DSMC_RUN_MFT:g} and "
+                        f"{config.DSMC_RUN_RELAX:g} relaxation times of T)")
     s.add_argument("--blocks", type=int, default=None, help=f"blocks per replica (default {config.DSMC_BLOCKS})")
-    s.add_argument("--temperature", type=float, default=1.0, help="temperature of the elastic gas (alpha = 1)")
+    s.add_argument("--temperature", type=float, default=1.0,
+                   help="temperature of the elastic gas (alpha = 1, Delta = 0; default 1)")
     _common(s)
     s.set_defaults(func=cmd_steady)
 
@@ -223,16 +233,19 @@ def register(subparsers):
     r.add_argument("--alpha", type=float, required=True, help="restitution coefficient, 0 < alpha < 1")
     r.add_argument("--t0-ratio", type=float, nargs="+", required=True, help="T0 / T_st (one or several)")
     r.add_argument("--initial", nargs="+", default=["maxwell"], choices=("maxwell", "shell"),
-                   help="initial distribution(s): maxwell (a2 = 0) or shell (all speeds equal)")
+                   help="initial distribution(s), one or one per --t0-ratio: maxwell (a2 = 0, the default) or "
+                        "shell (all speeds equal)")
     r.add_argument("--delta", type=float, default=1.0, help="the speed Delta (default 1)")
     r.add_argument("--n", type=int, default=None, help=f"particles per replica (default {config.DSMC_N})")
     r.add_argument("--replicas", type=int, default=8, help="independent replicas (default 8)")
     r.add_argument("--dtau", type=float, default=None, help=f"step, mean free times (default {config.DSMC_DTAU})")
-    r.add_argument("--t-max", type=float, default=None, help=f"run length (default {config.DSMC_RELAX_MFT:g})")
+    r.add_argument("--t-max", type=float, default=None,
+                   help=f"run length, mean free times at the current temperature (default {config.DSMC_RELAX_MFT:g})")
     r.add_argument("--transient", type=float, default=None,
                    help=f"excluded transient, mean free times (default {config.DSMC_TRANSIENT_MFT:g})")
     r.add_argument("--bins", type=int, default=24, help="Delta* bins of the collapse (default 24)")
-    r.add_argument("--out-dir", default=None, help="write CSV series (and the collapse figure) here")
+    r.add_argument("--out-dir", default=None, metavar="DIR",
+                   help="write CSV series (and the collapse figure) into this folder (default: none)")
     _common(r)
     r.set_defaults(func=cmd_relax)
 
@@ -241,15 +254,18 @@ def register(subparsers):
     c.add_argument("--n", type=int, default=None, help=f"particles per replica (default {config.DSMC_N})")
     c.add_argument("--replicas", type=int, default=None, help=f"independent replicas (default {config.DSMC_REPLICAS})")
     c.add_argument("--dtau", type=float, default=None, help=f"step, mean free times (default {config.DSMC_DTAU})")
-    c.add_argument("--t-max", type=float, default=None, help=f"run length (default {config.DSMC_HCS_MFT:g})")
-    c.add_argument("--transient", type=float, default=None, help=f"transient (default {config.DSMC_HCS_TRANSIENT:g})")
+    c.add_argument("--t-max", type=float, default=None,
+                   help=f"run length, mean free times at the current temperature (default {config.DSMC_HCS_MFT:g})")
+    c.add_argument("--transient", type=float, default=None,
+                   help=f"excluded transient, mean free times (default {config.DSMC_HCS_TRANSIENT:g})")
     _common(c)
     c.set_defaults(func=cmd_cool)
 
     v = sub.add_parser("viscosity", help="shear viscosity from the decay of a transverse wave (d = 2)")
     v.add_argument("--alpha", type=float, required=True, help="restitution coefficient, 0 < alpha <= 1")
     v.add_argument("--delta", type=float, default=None, help="the speed Delta (default 1; 0 for alpha = 1)")
-    v.add_argument("--k-l", type=float, nargs="+", default=[0.2], help="k times the mean free path (default 0.2)")
+    v.add_argument("--k-l", type=float, nargs="+", default=[0.2],
+                   help="k times the mean free path, one or several (default 0.2; several: extrapolated to k -> 0)")
     v.add_argument("--cell", type=float, nargs="+", default=[config.DSMC_SHEAR_CELL],
                    help=f"cell width, mean free paths (default {config.DSMC_SHEAR_CELL})")
     v.add_argument("--dt", type=float, nargs="+", default=[config.DSMC_SHEAR_DT],
@@ -264,16 +280,20 @@ def register(subparsers):
     f = sub.add_parser("figure", help="the dsmc_vs_theory figure (Delta*_st, a2,st, eta_bar_st against alpha)")
     f.add_argument("--from", dest="source", default=None,
                    help="a results JSON of scripts/dsmc_validate.py (else the points are computed now)")
-    f.add_argument("--out-dir", default="results/dsmc", help="output folder (default results/dsmc)")
+    f.add_argument("--out-dir", default="results/dsmc", metavar="DIR", help="output folder (default results/dsmc)")
     f.add_argument("--formats", default="png,pdf", help="figure formats (default png,pdf)")
-    f.add_argument("--alphas", type=float, nargs="+", default=[0.5, 0.6, 0.7, 0.8, 0.9, 0.95])
-    f.add_argument("--n", type=int, default=None, help="particles per replica of the steady runs")
-    f.add_argument("--replicas", type=int, default=None, help="replicas of the steady runs")
+    f.add_argument("--alphas", type=float, nargs="+", default=[0.5, 0.6, 0.7, 0.8, 0.9, 0.95],
+                   help="restitution coefficients of the steady runs (default 0.5 0.6 0.7 0.8 0.9 0.95)")
+    f.add_argument("--n", type=int, default=None, help=f"particles per replica of the steady runs (default {config.DSMC_N})")
+    f.add_argument("--replicas", type=int, default=None,
+                   help=f"replicas of the steady runs (default {config.DSMC_REPLICAS})")
     f.add_argument("--viscosity", action="store_true", help="also run one shear wave per alpha")
     f.add_argument("--k-l", type=float, default=0.2, help="k l of those shear waves (default 0.2)")
-    f.add_argument("--viscosity-replicas", type=int, default=None, help="replicas of those shear waves")
-    f.add_argument("--seed", type=int, default=0, help="random seed")
-    f.add_argument("--threads", type=int, default=None, help="numba threads")
+    f.add_argument("--viscosity-replicas", type=int, default=None,
+                   help=f"replicas of those shear waves (default {config.DSMC_SHEAR_REPLICAS})")
+    f.add_argument("--seed", type=int, default=0, help="random seed (default 0); equal seeds give equal runs")
+    f.add_argument("--threads", type=int, default=None,
+                   help="numba threads (default: all cores; results do not depend on it)")
     f.add_argument("--quiet", action="store_true", help="no progress bars")
     f.add_argument("--json", action="store_true", help="print the list of files as JSON")
     f.set_defaults(func=cmd_figure)

@@ -115,16 +115,19 @@ def _check(args):
 def register(sub):
     """Add ``modes`` and ``hydro`` to the deltagas command line."""
     m = sub.add_parser("modes", help="linear modes (dispersion relations) and stability of the homogeneous steady state")
-    m.add_argument("--alpha", type=float, default=None, help="restitution coefficient, 0 < alpha <= 1")
+    m.add_argument("--alpha", type=float, default=None,
+                   help="restitution coefficient, 0 < alpha <= 1 (required unless --scan)")
     m.add_argument("--dim", type=int, default=2, help="dimension d (2 or 3; default 2)")
     add_theory_arguments(m)
     m.add_argument("--method", default="normal", choices=("normal", "closed"),
                    help="steady-state coefficients from the normal solutions (default, as the solver) or Sec. 4")
-    m.add_argument("--k", type=float, nargs="+", default=None, help="also print the modes at these k (1/l)")
+    m.add_argument("--k", type=float, nargs="+", default=None,
+                   help="also print the modes at these k (1/l; l = 1/(n sigma^(d-1)))")
     m.add_argument("--k-max", type=float, default=None,
                    help=f"largest k of the grid in 1/l (default {config.HYDRO_MODES_K_MAX:g})")
     m.add_argument("--nk", type=int, default=None, help=f"grid points (default {config.HYDRO_MODES_NK})")
-    m.add_argument("--plot", default=None, help="write the dispersion-relation figure to this file (png/pdf)")
+    m.add_argument("--plot", default=None, metavar="FILE",
+                   help="write the dispersion-relation figure to this file (png/pdf; default: none)")
     m.add_argument("--scan", action="store_true",
                    help="stability verdict over alpha (config.HYDRO_STABILITY_ALPHAS, or --alpha only)")
     m.add_argument("--json", action="store_true", help="print JSON instead of a table")
@@ -135,12 +138,14 @@ def register(sub):
     r = hs.add_parser("run", help="run a configuration (TOML; see examples/hydro_*.toml and docs/hydro.md)")
     r.add_argument("config", help="configuration file (TOML)")
     r.add_argument("--resume", action="store_true", help="continue from the checkpoint in the output directory")
-    r.add_argument("--out", default=None, help="output directory (default: output.dir of the configuration)")
-    r.add_argument("--max-steps", type=int, default=None, help="stop (with a checkpoint) after this many steps")
+    r.add_argument("--out", default=None, metavar="DIR",
+                   help="output folder (default: output.dir of the configuration)")
+    r.add_argument("--max-steps", type=int, default=None,
+                   help="stop (with a checkpoint) after this many steps (default: run to time.t_end)")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     r.add_argument("--json", action="store_true", help="print the summary as JSON")
     r.set_defaults(func=_run)
     c = hs.add_parser("check", help="validate a configuration and print units, closure range and time-step limit")
     c.add_argument("config", help="configuration file (TOML)")
-    c.add_argument("--json", action="store_true", help="print JSON")
+    c.add_argument("--json", action="store_true", help="print JSON instead of a table")
     c.set_defaults(func=_check)

@@ -314,9 +314,15 @@ class LinearModes(ResultMixin):
 
 
 def default_k_grid(k_max: float | None = None, nk: int | None = None) -> np.ndarray:
-    k_max = float(config.HYDRO_MODES_K_MAX if k_max is None else k_max)
-    nk = int(config.HYDRO_MODES_NK if nk is None else nk)
-    return np.geomspace(1e-4, k_max, nk)
+    """``nk`` wave numbers from 1e-4 to ``k_max`` (1/l), evenly spaced in log k (defaults
+    ``config.HYDRO_MODES_K_MAX``, ``config.HYDRO_MODES_NK``)."""
+    k_max = check_positive(config.HYDRO_MODES_K_MAX if k_max is None else k_max, "k_max")
+    if k_max <= 1e-4:
+        raise ValueError(f"k_max must exceed 1e-4 (the smallest k of the grid), got {k_max:g}")
+    nk = config.HYDRO_MODES_NK if nk is None else nk
+    if isinstance(nk, bool) or int(nk) != nk or nk < 2:
+        raise ValueError(f"nk (grid points) must be an integer >= 2, got {nk!r}")
+    return np.geomspace(1e-4, k_max, int(nk))
 
 
 def linear_modes(alpha, dim: int = 2, k=None, formulas: str | None = None, method: str = "normal",

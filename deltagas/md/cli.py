@@ -17,8 +17,8 @@ from .. import config
 
 def _common(p):
     p.add_argument("--alpha", type=float, required=True, help="restitution coefficient, 0 < alpha <= 1")
-    p.add_argument("--phi", type=float, required=True, help="packing fraction")
-    p.add_argument("--n", type=int, required=True, help="number of particles")
+    p.add_argument("--phi", type=float, required=True, help="packing fraction, > 0 (dilute: phi << 0.1)")
+    p.add_argument("--n", type=int, required=True, help="number of particles, >= 2")
     p.add_argument("--dim", type=int, default=2, help="dimension d (2: disks, 3: spheres; default 2)")
     p.add_argument("--delta", type=float, default=None,
                    help="the speed Delta (default: the Delta whose dilute steady temperature is 1; 0 for alpha = 1)")
@@ -27,8 +27,9 @@ def _common(p):
                    help=f"equilibration in collisions per particle (default {config.MD_EQUIL_COLLISIONS:g})")
     p.add_argument("--blocks", type=int, default=None, help=f"blocks of the error analysis (default {config.MD_BLOCKS} for steady, "
                    f"{config.MD_VISC_BLOCKS} for viscosity)")
-    p.add_argument("--config", default=None, help="start from a configuration written by 'deltagas md init'")
-    p.add_argument("--checkpoint", default=None, help="checkpoint file (.npz) written during the run")
+    p.add_argument("--config", default=None, metavar="FILE",
+                   help="start from a configuration written by 'deltagas md init' (default: a new one, --seed)")
+    p.add_argument("--checkpoint", default=None, metavar="FILE", help="checkpoint file (.npz) written during the run")
     p.add_argument("--checkpoint-every", type=int, default=None, help="steps between checkpoints (default: 5 %% of the run)")
     p.add_argument("--resume", action="store_true", help="continue from --checkpoint")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -82,10 +83,11 @@ def cmd_viscosity(args):
     from ..io import write_csv
     from .runs import run_viscosity
 
+    tokens = [t for arg in args.modes or () for t in arg.split(",") if t.strip()]
     try:
-        modes = tuple(int(m) for m in args.modes.split(",")) if args.modes else None
+        modes = tuple(int(m) for m in tokens) if tokens else None
     except ValueError:
-        raise ValueError(f"modes must be a comma-separated list of positive integers, got {args.modes!r}") from None
+        raise ValueError(f"modes must be positive integers (space- or comma-separated), got {' '.join(args.modes)!r}") from None
     kw = dict(alpha=args.alpha, phi=args.phi, n=args.n, dim=args.dim, delta=args.delta, modes=modes, seed=args.seed,
               equilibration=args.equil, decays=args.decays, samples_per_decay=args.samples_per_decay,
               blocks=args.blocks, progress=not args.quiet, checkpoint=args.checkpoint,
@@ -119,28 +121,31 @@ def register(subparsers):
     s.add_argument("--every", type=float, default=None,
                    help=f"collisions per particle between samples (default {config.MD_SAMPLE_COLLISIONS:g})")
     s.add_argument("--msd", action="store_true", help="also measure the mean-square displacement and D")
-    s.add_argument("--series", default=None, help="write the time series T(t), a2(t), nu(t), P(t) to this CSV")
+    s.add_argument("--series", default=None, metavar="FILE",
+                   help="write the time series T(t), a2(t), nu(t), P(t) to this CSV (default: none)")
     s.set_defaults(func=cmd_steady)
 
     v = sub.add_parser("viscosity", help="shear viscosity from the transverse current autocorrelation")
     _common(v)
-    v.add_argument("--modes", default=None,
-                   help=f"wave numbers k = 2 pi m / L, comma-separated m (default {','.join(map(str, config.MD_VISC_MODES))})")
+    v.add_argument("--modes", nargs="+", default=None, metavar="M",
+                   help="wave numbers k = 2 pi m / L: the integers m, space- or comma-separated "
+                        f"(default {' '.join(map(str, config.MD_VISC_MODES))})")
     v.add_argument("--decays", type=float, default=None,
                    help=f"run length in decay times of the slowest mode (default {config.MD_VISC_DECAYS:g})")
     v.add_argument("--samples-per-decay", type=int, default=None,
                    help=f"samples per decay time of the fastest mode (default {config.MD_VISC_SAMPLES_PER_DECAY})")
-    v.add_argument("--correlation", default=None, help="write the normalised C(k, t) to this CSV")
+    v.add_argument("--correlation", default=None, metavar="FILE",
+                   help="write the normalised C(k, t) to this CSV (default: none)")
     v.set_defaults(func=cmd_viscosity)
 
     i = sub.add_parser("init", help="write a random non-overlapping configuration (lattice + melt)")
-    i.add_argument("--phi", type=float, required=True, help="packing fraction")
-    i.add_argument("--n", type=int, required=True, help="number of particles")
-    i.add_argument("--dim", type=int, default=2, help="dimension (default 2)")
+    i.add_argument("--phi", type=float, required=True, help="packing fraction, > 0")
+    i.add_argument("--n", type=int, required=True, help="number of particles, >= 2")
+    i.add_argument("--dim", type=int, default=2, help="dimension d (2: disks, 3: spheres; default 2)")
     i.add_argument("--temperature", type=float, default=1.0, help="temperature T0 of the velocities (default 1)")
     i.add_argument("--seed", type=int, default=0, help="key of the configuration (default 0)")
     i.add_argument("--melt", type=float, default=None,
                    help=f"elastic collisions per particle to melt the lattice (default {config.MD_MELT_COLLISIONS:g})")
-    i.add_argument("--out", required=True, help="output file (.npz)")
-    i.add_argument("--json", action="store_true", help="print JSON")
+    i.add_argument("--out", required=True, metavar="FILE", help="output file (.npz; then --config FILE)")
+    i.add_argument("--json", action="store_true", help="print JSON instead of a line of text")
     i.set_defaults(func=cmd_init)

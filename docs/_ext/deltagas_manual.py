@@ -56,7 +56,6 @@ class Page:
 class Inventory:
     pages: dict[str, Page]
     canonical: dict[int, str]  # id(object) -> the dotted name of its entry
-    objects: dict[str, object]  # the dotted name of an entry -> the object (kept alive for the ids)
     data: dict[tuple[str, int], str]  # (name, id(constant)) -> the dotted name of its entry
 
 
@@ -100,16 +99,24 @@ def _public_names(mod) -> list[str]:
     return out
 
 
+def _import_all(names: list[str]) -> dict:
+    mods = {}
+    for name in names:
+        try:
+            mods[name] = importlib.import_module(name)
+        except ImportError as exc:  # a module the manual cannot show: a warning (an error under -W)
+            logger.warning("deltagas manual: cannot import %s (%s); it has no API page", name, exc)
+    return mods
+
+
 def build_inventory(root: str = ROOT_PACKAGE) -> Inventory:
-    mods = {name: importlib.import_module(name) for name in _walk(root)}
+    mods = _import_all(_walk(root))
     pages = {name: Page(name, hasattr(mod, "__path__"), _public_names(mod)) for name, mod in mods.items()}
     attr_docs = {name: _attr_docs(name) for name in mods}
     canonical: dict[int, str] = {}
-    objects: dict[str, object] = {}
     data: dict[tuple[str, int], str] = {}
 
     def document(page, name, obj):
-        objects[f"{page.modname}.{name}"] = obj
         page.documented.append(name)
 
     # functions and classes: in the deepest package that exports them, else in their module
@@ -134,7 +141,7 @@ def build_inventory(root: str = ROOT_PACKAGE) -> Inventory:
                 home.names.append(name)
             data[(name, id(obj))] = f"{home.modname}.{name}"
             document(home, name, obj)
-    return Inventory(pages, canonical, objects, data)
+    return Inventory(pages, canonical, data)
 
 
 def _private_base(klass) -> bool:
