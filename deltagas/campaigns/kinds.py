@@ -30,9 +30,7 @@ from __future__ import annotations
 
 import importlib
 import inspect
-import os
 import time
-from pathlib import Path
 
 from .._results import jsonable
 from .store import Job
