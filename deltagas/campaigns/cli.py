@@ -75,10 +75,12 @@ def register(sub):
                        description="Run the standard validation campaign (DSMC steady states, relaxation collapse, "
                        "shear viscosity, dilute MD) and write OUT/report.md with figures. Finished jobs are kept "
                        "in OUT/store and reused by a re-run. Exit status 1 if a stated criterion fails.")
-    v.add_argument("--quick", action="store_true", help="the quick campaign (32 jobs, about 4 minutes on 2 cores; default: the full one, 80 jobs, "
+    v.add_argument("--quick", action="store_true",
+                   help="the quick campaign (32 jobs, about 4 minutes on 2 cores; default: the full one, 80 jobs, "
                         "about 27 minutes)")
     v.add_argument("--out", default="results/validate", metavar="DIR", help="output folder (default results/validate)")
-    v.add_argument("--theory", nargs="+", default=["first-sonine"], choices=tuple(THEORIES),
-                   help="theories beside the particles, the first the primary one (default first-sonine)")
+    v.add_argument("--theory", nargs="+", default=["first-sonine", "second-sonine"], choices=tuple(THEORIES),
+                   help="theories beside the particles, the first the primary one (default first-sonine "
+                        "second-sonine)")
     _executor_options(v)
     v.set_defaults(func=cmd_validate)
