@@ -1,7 +1,7 @@
 """Exact collision moments of the Sonine theories as fast closed forms, and the 1-D Maxwellian algebra.
 
 The moments were derived once, exactly and for general d, by :mod:`deltagas.verify.symbolic`
-(:func:`~deltagas.verify.symbolic.generate_sonine_moments`) and are stored in :mod:`._sonine_data` as
+(:func:`~deltagas.verify.symbolic.generate_sonine_moments`) and are stored in ``deltagas.theory._sonine_data`` as
 rational functions of d; here they are turned, per dimension, into polynomial tables in Delta* and alpha
 (derivation and checks: docs/second-sonine.md).  Reduced units of the seed throughout: the reduced Maxwellian
 M(c) = pi^(-d/2) exp(-c^2), u = c^2, rates in n sigma^(d-1) v0 (2.34).

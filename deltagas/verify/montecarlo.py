@@ -138,7 +138,7 @@ def montecarlo(quantity, alpha, delta_star, dim, samples=None, seed=0) -> Integr
 
 def montecarlo_function(fn, alpha, delta_star, dim, samples=None, seed=0, key: str = "function"):
     """Coll[F] of an arbitrary integrand ``fn(c1, c2, c1p, c2p) -> (..., P)`` by Monte Carlo (the estimator
-    of :func:`_estimate`, the stream of :func:`stream` under the name ``key``).  Returns (means (P,),
+    of ``_estimate``, the stream of :func:`stream` under the name ``key``).  Returns (means (P,),
     standard errors (P,))."""
     samples = check_count(config.MC_SAMPLES if samples is None else samples, "samples", 2)
     rng = stream(seed, key, alpha, delta_star, dim)

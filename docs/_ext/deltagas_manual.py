@@ -467,7 +467,6 @@ def resolve_by_object(app, env, node, contnode):
 # docstrings: plain-text mathematics
 # --------------------------------------------------------------------------------------------------
 
-_LITERAL_SPLIT = re.compile(r"(``.*?``)")
 _COLUMNS = re.compile(r"\S {2,}\S")
 _NUMPYDOC_SECTIONS = {"Parameters", "Returns", "Yields", "Receives", "Raises", "Warns", "Other Parameters",
                       "Attributes", "Methods", "See Also", "Notes", "Warnings", "References", "Examples"}
@@ -507,6 +506,7 @@ def escape_bars(app, what, name, obj, options, lines) -> None:
     if what == "module":
         lines[:] = preformat_column_sections(lines)
     literal_indent = None
+    in_literal = False  # inside ``...``, which may span lines
     for i, line in enumerate(lines):
         stripped = line.lstrip()
         indent = len(line) - len(stripped)
@@ -514,12 +514,17 @@ def escape_bars(app, what, name, obj, options, lines) -> None:
             if not stripped or indent > literal_indent:
                 continue
             literal_indent = None
-        if stripped.startswith((">>>", "...", "| ", "+-", "+=")) or stripped == "|" or "|" not in line:
-            if line.rstrip().endswith("::"):
-                literal_indent = indent
-            continue
-        parts = _LITERAL_SPLIT.split(line)
-        lines[i] = "".join(p if p.startswith("``") else p.replace("|", "\\|") for p in parts)
+        if stripped.startswith((">>>", "...", "| ", "+-", "+=")) or stripped == "|":
+            pass
+        else:
+            parts = line.split("``")
+            for k in range(len(parts)):
+                if (k % 2 == 1) == in_literal:  # outside a literal
+                    parts[k] = parts[k].replace("|", "\\|")
+            lines[i] = "``".join(parts)
+            in_literal ^= (len(parts) - 1) % 2 == 1
+        if not stripped:
+            in_literal = False  # a literal never crosses a paragraph
         if line.rstrip().endswith("::"):
             literal_indent = indent
 
