@@ -16,7 +16,8 @@ from ._version import __version__
 
 
 #: Modules that contribute subcommands through a ``register(subparsers)`` function, if present.
-PLUGIN_MODULES = ("deltagas.dsmc.cli", "deltagas.md.cli", "deltagas.hydro.cli", "deltagas.campaigns.cli")
+PLUGIN_MODULES = ("deltagas.dsmc.cli", "deltagas.md.cli", "deltagas.hydro.cli", "deltagas.campaigns.cli",
+                  "deltagas.particles.cli")
 
 
 class _Parser(argparse.ArgumentParser):

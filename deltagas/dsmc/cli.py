@@ -69,10 +69,15 @@ def cmd_steady(args):
 
     _check_resume(args)
     delta = args.delta if args.delta is not None else (0.0 if args.alpha == 1.0 else 1.0)
+    from ..particles.cli import dsmc_outputs
+
     res = steady(args.alpha, dim=args.dim, n=args.n, replicas=args.replicas, seed=args.seed, delta=delta,
                  dtau=args.dtau, t_equil=args.t_equil, t_run=args.t_run, n_blocks=args.blocks,
-                 temperature=args.temperature, **_run_kw(args))
+                 temperature=args.temperature, distribution=bool(args.distribution), **_run_kw(args))
+    line = dsmc_outputs(res, args)
     _emit(args, "dsmc steady", res, res.parameters)
+    if line and not args.json:
+        print(line)
 
 
 def cmd_cool(args):
@@ -217,6 +222,9 @@ def register(subparsers):
     s.add_argument("--blocks", type=int, default=None, help=f"blocks per replica (default {config.DSMC_BLOCKS})")
     s.add_argument("--temperature", type=float, default=1.0, help="temperature of the elastic gas (alpha = 1)")
     _common(s)
+    from ..particles.cli import add_dsmc_arguments
+
+    add_dsmc_arguments(s)
     s.set_defaults(func=cmd_steady)
 
     r = sub.add_parser("relax", help="homogeneous hydrodynamics: relaxation from T0 = R T_st onto a2(Delta*)")

@@ -216,7 +216,7 @@ def _records_to_trajectory(params, rec, final, steps, status_complete, wall_s):
 def simulate(alpha, delta=0.0, dim=2, n=None, replicas=1, seed=0, temperature=1.0, initial="maxwell",
              dtau=None, t_max=100.0, density=1.0, sigma=1.0, mass=1.0, *, checkpoint=None, resume=False,
              max_chunks=None, progress=False, threads=None, batch=None, chunk_steps=None, callback=None,
-             kind="dsmc.homogeneous", desc="dsmc") -> Trajectory:
+             kind="dsmc.homogeneous", desc="dsmc", distribution=None) -> Trajectory:
     """Run the homogeneous DSMC of the Delta-model and return its time series.
 
     Parameters
@@ -250,6 +250,9 @@ def simulate(alpha, delta=0.0, dim=2, n=None, replicas=1, seed=0, temperature=1.
         numba threads (results do not depend on it).
     batch, chunk_steps : int, optional
         Prefetch batch and steps per chunk (speed and progress granularity only).
+    distribution : bool, dict or VelocityHistogram, optional
+        Also record histograms of the reduced velocities every ``every`` mean free times
+        (:mod:`deltagas.particles.distribution`); they are in ``traj.distribution_records``.
     """
     alpha = check_alpha(alpha)
     delta = check_delta(delta)
@@ -276,6 +279,9 @@ def simulate(alpha, delta=0.0, dim=2, n=None, replicas=1, seed=0, temperature=1.
     params = {"kernel": KERNEL_VERSION, "alpha": alpha, "delta": delta, "dim": dim, "n": n,
               "replicas": replicas, "seed": seed, "temperature": temperature, "initial": initial,
               "dtau": dtau, "n_steps": n_steps, "density": density, "sigma": sigma, "mass": mass}
+    sampler = _distribution_sampler(distribution, dtau, n_steps)
+    if sampler is not None:
+        params["distribution"] = sampler.histogram.parameters()
     sigma_t = beta(dim) * sigma ** (dim - 1)
     pair_rate = density * sigma_t / (n - 1)  # Kac: each particle collides at rate n sigma_T <g>
     nu_unit = frequency_constant(dim) * density * sigma ** (dim - 1) * math.sqrt(2.0 / mass)
@@ -284,11 +290,17 @@ def simulate(alpha, delta=0.0, dim=2, n=None, replicas=1, seed=0, temperature=1.
         v = np.empty((replicas, n, dim))
         K.init_velocities(v, seed, INITIAL_STATES[initial], 0)
         v *= math.sqrt(temperature / mass)
-        return {"v": v, "rec": np.zeros((replicas, n_steps, K.N_REC))}
+        out = {"v": v, "rec": np.zeros((replicas, n_steps, K.N_REC))}
+        if sampler is not None:
+            out["dist"] = sampler.empty(replicas)
+        return out
 
     def advance(arrays, step0, nst):
-        K.homogeneous_chunk(arrays["v"], seed, step0, nst, 0, alpha, delta, mass, pair_rate, nu_unit, dtau, 0.0,
-                            batch, arrays["rec"][:, step0:step0 + nst], config.DSMC_IN_CACHE_BYTES)
+        for s0, ns in (sampler.segments(step0, nst) if sampler is not None else ((step0, nst),)):
+            K.homogeneous_chunk(arrays["v"], seed, s0, ns, 0, alpha, delta, mass, pair_rate, nu_unit, dtau, 0.0,
+                                batch, arrays["rec"][:, s0:s0 + ns], config.DSMC_IN_CACHE_BYTES)
+            if sampler is not None:
+                sampler.record(arrays["v"], s0 + ns, arrays["dist"])
 
     arrays, status = run_chunked(kind, params, n_steps, chunk_steps, init, advance, ("v",),
                                  checkpoint=checkpoint, resume=resume, max_chunks=max_chunks,
@@ -297,7 +309,15 @@ def simulate(alpha, delta=0.0, dim=2, n=None, replicas=1, seed=0, temperature=1.
     K.measure(arrays["v"], final)
     traj = _records_to_trajectory(params, arrays["rec"], final, status.step, status.complete, status.wall_s)
     traj._final_velocities = arrays["v"]
+    traj.distribution_records = (sampler, arrays["dist"]) if sampler is not None else None
     return traj
+
+
+def _distribution_sampler(distribution, dtau, n_steps):
+    from ..particles.distribution import DSMCSampler, as_histogram
+
+    h = as_histogram(distribution)
+    return DSMCSampler(h, dtau, n_steps) if h is not None else None
 
 
 # --------------------------------------------------------------------------------- steady state
@@ -380,6 +400,7 @@ class SteadyResult(ResultMixin):
     dtau: float
     complete: bool
     parameters: dict
+    distribution: dict | None = None  # the velocity distribution (steady(..., distribution=True))
     version: str = __version__
 
     def table(self) -> str:
@@ -411,7 +432,8 @@ class SteadyResult(ResultMixin):
 
 
 def steady(alpha, dim=2, n=None, replicas=None, seed=0, delta=1.0, dtau=None, t_equil=None, t_run=None,
-           n_blocks=None, temperature=1.0, density=1.0, sigma=1.0, mass=1.0, theory=None, **run_kw) -> SteadyResult:
+           n_blocks=None, temperature=1.0, density=1.0, sigma=1.0, mass=1.0, theory=None, distribution=False,
+           **run_kw) -> SteadyResult:
     """Run the homogeneous DSMC to the steady state and measure Delta*_st, a2,st, T_st with error bars.
 
     The run starts from a Maxwellian at the theory's T_st (for the elastic gas, alpha = 1 and delta = 0,
@@ -420,7 +442,9 @@ def steady(alpha, dim=2, n=None, replicas=None, seed=0, delta=1.0, dtau=None, t_
     DSMC_RUN_RELAX theoretical relaxation times of T, :func:`temperature_relaxation_time`).  Errors:
     ``n_blocks`` block averages per replica, pooled over the replicas (the error inflated if the replica
     means disagree; see :func:`_block_stats`).  ``theory``: the theory of the comparison and of T_st
-    (default: first Sonine).
+    (default: first Sonine).  ``distribution`` (True, or the bins as a dict or
+    :class:`deltagas.particles.distribution.VelocityHistogram`): also measure the velocity distribution
+    after the equilibration (``result.distribution``, the ``as_dict()`` of a ``VelocityDistribution``).
 
     Other keywords (checkpoint, resume, progress, threads, max_chunks, ...) go to :func:`simulate`.
     """
@@ -454,8 +478,14 @@ def steady(alpha, dim=2, n=None, replicas=None, seed=0, delta=1.0, dtau=None, t_
         raise ValueError(f"t_run = {t_run:g} gives {n_run} samples, fewer than 2 n_blocks = {2 * n_blocks}")
     t0 = temperature if elastic else st.temperature(delta, mass)
     traj = simulate(alpha, delta, dim, n, replicas, seed, t0, "maxwell", dtau, (n_eq + n_run) * dtau, density,
-                    sigma, mass, kind="dsmc.steady", desc=f"dsmc steady alpha={alpha:g}", **run_kw)
-    return analyse_steady(traj, n_eq, n_blocks, st, st_normal, t_equil, t_run, th)
+                    sigma, mass, kind="dsmc.steady", desc=f"dsmc steady alpha={alpha:g}", distribution=distribution,
+                    **run_kw)
+    res = analyse_steady(traj, n_eq, n_blocks, st, st_normal, t_equil, t_run, th)
+    if traj.distribution_records is not None:
+        sampler, rec = traj.distribution_records
+        res.distribution = sampler.analyse(rec, traj.steps, n_eq, dim, n_blocks, alpha=alpha, source="DSMC",
+                                           meta={"n": traj.n_particles, "replicas": traj.replicas}).as_dict()
+    return res
 
 
 def _zeta_root(theory, alpha, moments, dim):

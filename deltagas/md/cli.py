@@ -5,7 +5,9 @@
     deltagas md init --phi F --n N [--dim D] [--temperature T0] --out CONF.npz
 
 ``--checkpoint PATH`` writes checkpoints during a run and ``--resume`` continues from one (bit-identical to an
-uninterrupted run).  Progress bars go to stderr (``--quiet`` turns them off).
+uninterrupted run).  Progress bars go to stderr (``--quiet`` turns them off).  ``--trajectory FILE.gsd``,
+``--structure [STEM]`` and ``--distribution [STEM]`` add what :mod:`deltagas.particles` measures
+(:func:`deltagas.particles.cli.md_observers`).
 """
 
 from __future__ import annotations
@@ -43,24 +45,32 @@ def _configuration(args):
     return load_configuration(args.config)
 
 
-def _call(fn, **kw):
+def _call(fn, args, **kw):
+    from ..particles.cli import md_observers
     from .engine import InelasticCollapseError, OverlapError
 
+    observers = md_observers(args)
     try:
-        return fn(**kw)
+        return fn(**kw, observers=observers), observers
     except (InelasticCollapseError, OverlapError) as exc:
         raise ValueError(str(exc)) from None
+    finally:
+        for ob in observers:
+            getattr(ob, "close", lambda: None)()
 
 
-def _emit(result, args, command, params):
+def _emit(result, args, command, params, observers=()):
     from ..io import run_record
+    from ..particles.cli import md_outputs
 
+    extra, lines = md_outputs(result, args, observers)
     if args.json:
         d = result.as_dict()
+        d.update(extra)
         d["record"] = run_record(command, params)
         print(json.dumps(d, indent=2))
     else:
-        print(result.table())
+        print("\n".join([result.table(), *lines]))
 
 
 def cmd_steady(args):
@@ -71,11 +81,11 @@ def cmd_steady(args):
               equilibration=args.equil, samples=args.samples, sample_every=args.every, blocks=args.blocks,
               msd=args.msd, progress=not args.quiet, checkpoint=args.checkpoint,
               checkpoint_every=args.checkpoint_every, resume=args.resume, configuration=_configuration(args))
-    res = _call(run_steady, **kw)
+    res, observers = _call(run_steady, args, **kw)
     if args.series:
         s = res.series()
         write_csv(args.series, ["t", "T", "a2", "nu", "P"], zip(*(s[k].tolist() for k in ("t", "T", "a2", "nu", "P"))))
-    _emit(res, args, "md steady", {k: v for k, v in kw.items() if k != "configuration"})
+    _emit(res, args, "md steady", {k: v for k, v in kw.items() if k != "configuration"}, observers)
 
 
 def cmd_viscosity(args):
@@ -90,12 +100,12 @@ def cmd_viscosity(args):
               equilibration=args.equil, decays=args.decays, samples_per_decay=args.samples_per_decay,
               blocks=args.blocks, progress=not args.quiet, checkpoint=args.checkpoint,
               checkpoint_every=args.checkpoint_every, resume=args.resume, configuration=_configuration(args))
-    res = _call(run_viscosity, **kw)
+    res, observers = _call(run_viscosity, args, **kw)
     if args.correlation:
         c = res.correlation()
         write_csv(args.correlation, ["t"] + [f"C_k{q}" for q in range(len(res.k))],
                   zip(c["t"].tolist(), *(row.tolist() for row in c["C"])))
-    _emit(res, args, "md viscosity", {k: v for k, v in kw.items() if k != "configuration"})
+    _emit(res, args, "md viscosity", {k: v for k, v in kw.items() if k != "configuration"}, observers)
 
 
 def cmd_init(args):
@@ -110,6 +120,8 @@ def cmd_init(args):
 
 
 def register(subparsers):
+    from ..particles.cli import add_md_arguments
+
     md = subparsers.add_parser("md", help="event-driven molecular dynamics of Delta-model disks and spheres")
     sub = md.add_subparsers(dest="md_command", required=True, parser_class=type(md))
 
@@ -120,6 +132,7 @@ def register(subparsers):
                    help=f"collisions per particle between samples (default {config.MD_SAMPLE_COLLISIONS:g})")
     s.add_argument("--msd", action="store_true", help="also measure the mean-square displacement and D")
     s.add_argument("--series", default=None, help="write the time series T(t), a2(t), nu(t), P(t) to this CSV")
+    add_md_arguments(s, steady=True)
     s.set_defaults(func=cmd_steady)
 
     v = sub.add_parser("viscosity", help="shear viscosity from the transverse current autocorrelation")
@@ -131,6 +144,7 @@ def register(subparsers):
     v.add_argument("--samples-per-decay", type=int, default=None,
                    help=f"samples per decay time of the fastest mode (default {config.MD_VISC_SAMPLES_PER_DECAY})")
     v.add_argument("--correlation", default=None, help="write the normalised C(k, t) to this CSV")
+    add_md_arguments(v, steady=False)
     v.set_defaults(func=cmd_viscosity)
 
     i = sub.add_parser("init", help="write a random non-overlapping configuration (lattice + melt)")

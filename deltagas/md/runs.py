@@ -23,6 +23,7 @@ from .._results import ResultMixin
 from .._validation import check_alpha, check_delta, check_dim, check_positive
 from .._version import __version__
 from ..checkpoint import load_checkpoint, save_checkpoint
+from ..particles import observers as _observers
 from ..stats import MeanErr, block_average
 from . import observables as obs
 from .engine import EventDrivenMD
@@ -89,11 +90,13 @@ class _Runner:
         self.wall = 0.0
         self.events0 = engine.n_events
         self.coll0 = engine.n_collisions
+        self.observers = []  # deltagas.particles.observers: they see the engine after every step
 
     # subclasses: start_sampling(), sample(k), arrays() -> dict, load_arrays(dict)
     def save(self):
         st = {f"engine_{k}": v for k, v in self.engine.state().items()}
         st.update(self.arrays())
+        st.update(_observers.checkpoint_arrays(self.observers))
         save_checkpoint(self.checkpoint, self.kind, self.params, st,
                         {"step": self.step, "wall_s": self.wall, "events0": self.events0, "coll0": self.coll0})
 
@@ -102,6 +105,7 @@ class _Runner:
         eng = {k[len("engine_"):]: v for k, v in state.items() if k.startswith("engine_")}
         self.engine = EventDrivenMD.from_state(eng)
         self.load_arrays({k: v for k, v in state.items() if not k.startswith("engine_")})
+        _observers.restore(self.observers, state)
         ex = header["extra"]
         self.step = int(ex["step"])
         self.wall = float(ex["wall_s"])
@@ -122,6 +126,8 @@ class _Runner:
                 if k >= self.n_equil:
                     self.sample(k - self.n_equil)
                 self.step += 1
+                for ob in self.observers:
+                    ob.observe(self.engine, self.step, k >= self.n_equil)
                 bar.update(1)
                 self.wall = wall0 + time.perf_counter() - t_start
                 if self.checkpoint is not None and (self.step % self.checkpoint_every == 0 or self.step == total):
@@ -260,7 +266,7 @@ class _SteadyRunner(_Runner):
 
 def run_steady(alpha, phi, n, dim=2, delta=None, *, seed=0, mass=1.0, sigma=1.0, equilibration=None,
                samples=None, sample_every=None, blocks=None, msd=False, progress=False, checkpoint=None,
-               checkpoint_every=None, resume=False, configuration=None, theory=None,
+               checkpoint_every=None, resume=False, configuration=None, theory=None, observers=(),
                _stop_after=None) -> MDSteadyResult | None:
     """Measure the homogeneous state of the Delta-model (steady for alpha < 1, Delta > 0; equilibrium for
     alpha = 1, Delta = 0) by event-driven MD.
@@ -289,6 +295,9 @@ def run_steady(alpha, phi, n, dim=2, delta=None, *, seed=0, mass=1.0, sigma=1.0,
     theory : Theory or str, optional
         The theory the result is compared with and whose steady temperature fixes the default Delta
         (default: the dilute first Sonine).
+    observers : sequence of :class:`deltagas.particles.Observer`
+        They see the engine after every step (trajectory, structure, velocity distribution) and keep their
+        state in the checkpoint; they do not change the run.
     """
     alpha = check_alpha(alpha)
     phi = _check_phi(phi)
@@ -327,6 +336,7 @@ def run_steady(alpha, phi, n, dim=2, delta=None, *, seed=0, mass=1.0, sigma=1.0,
         eng = EventDrivenMD.from_configuration(conf, alpha=alpha, delta=delta)
     runner = _SteadyRunner(eng or _placeholder_engine(n, dim, phi, sigma), dt, n_equil, samples, params, checkpoint,
                            every, progress, f"md steady alpha={alpha:g} phi={phi:g}", blocks=blocks, msd_lag=msd_lag)
+    runner.observers = _observers.attach(observers, runner, tau)
     if resume:
         runner.resume()
     if not runner.loop(_stop_after):
@@ -482,14 +492,14 @@ class _ViscosityRunner(_Runner):
 def run_viscosity(alpha, phi, n, dim=2, delta=None, *, modes=None, seed=0, mass=1.0, sigma=1.0,
                   equilibration=None, decays=None, samples_per_decay=None, blocks=None, progress=False,
                   checkpoint=None, checkpoint_every=None, resume=False, configuration=None, theory=None,
-                  _stop_after=None) -> MDViscosityResult | None:
+                  observers=(), _stop_after=None) -> MDViscosityResult | None:
     """Shear viscosity of the homogeneous state from the transverse current autocorrelation.
 
     The run lasts ``decays`` decay times 1/Gamma(k_1) of the slowest mode (estimated from the dilute theory
     and the Enskog factor), sampled ``samples_per_decay`` times per decay time; C(k, t) is averaged over
     time origins, axes and transverse components, fitted to A exp(-Gamma t) between two collision times
     and the time where the whole-run C/C(0) falls to ``config.MD_VISC_FIT_LEVEL``; the error bars are the
-    scatter of the same fit over ``blocks`` blocks of the run.
+    scatter of the same fit over ``blocks`` blocks of the run.  ``observers``: as in :func:`run_steady`.
     """
     alpha = check_alpha(alpha)
     phi = _check_phi(phi)
@@ -541,6 +551,7 @@ def run_viscosity(alpha, phi, n, dim=2, delta=None, *, modes=None, seed=0, mass=
         eng = EventDrivenMD.from_configuration(conf, alpha=alpha, delta=delta)
     runner = _ViscosityRunner(eng, dt, n_equil, samples, params, checkpoint, every, progress,
                               f"md viscosity alpha={alpha:g} phi={phi:g}", modes=modes)
+    runner.observers = _observers.attach(observers, runner, tau)
     if resume:
         runner.resume()
     if not runner.loop(_stop_after):
