@@ -50,6 +50,7 @@ CAMPAIGNS: dict[str, dict] = {
                       "replicas": 384, "seed": 21},
         "md_steady": {"alphas": (0.8, 0.9), "phi": 0.01, "n": 4000, "seeds": (1,)},
         "md_viscosity": None,
+        "distribution": {"alpha": 0.8, "dims": (2, 3), "n": 100_000, "replicas": 2, "seed": 31},
     },
     "full": {
         "steady": {"alphas": (0.5, 0.6, 0.7, 0.8, 0.9, 0.95), "dims": (2, 3), "n": 200_000, "replicas": 2,
@@ -63,6 +64,7 @@ CAMPAIGNS: dict[str, dict] = {
         "md_steady": {"alphas": (0.5, 0.7, 0.8, 0.9, 0.95), "phi": 0.01, "n": 10_000, "seeds": (1,)},
         "md_viscosity": {"alphas": (0.8, 0.9, 1.0), "phi": 0.05, "n": 4000, "modes": (1, 2, 3, 4), "decays": 400,
                          "seeds": (1,)},
+        "distribution": {"alpha": 0.8, "dims": (2, 3), "n": 200_000, "replicas": 2, "seed": 31},
     },
 }
 
@@ -94,6 +96,10 @@ def campaign_jobs(name: str = "quick") -> dict[str, list[Job]]:
     out["md_viscosity"] = [Job.make("md.viscosity", {"alpha": a, "phi": mv["phi"], "n": mv["n"], "dim": 2,
                                                      "modes": list(mv["modes"]), "decays": mv["decays"]}, seed)
                            for a in mv["alphas"] for seed in mv["seeds"]] if mv else []
+    dd = c.get("distribution")  # the velocity distribution, one DSMC steady state per dimension
+    out["distribution"] = [Job.make("dsmc.steady", {"alpha": dd["alpha"], "dim": d, "n": dd["n"],
+                                                    "replicas": dd["replicas"], "distribution": True}, dd["seed"])
+                           for d in dd["dims"]] if dd else []
     for jobs in out.values():
         for j in jobs:
             check_params(j.kind, j.parameters)
@@ -455,7 +461,7 @@ def write_report(out: Path, campaign: str, comps: list[Comparison], figures: lis
 
 
 def _figure_section(name: str) -> str:
-    if name.startswith("dsmc_vs_theory"):
+    if name.startswith(("dsmc_vs_theory", "velocity_distribution")):
         return "DSMC steady"
     if name.startswith("relax_collapse"):
         return "DSMC relax"
@@ -493,7 +499,7 @@ def run_validation(out="results/validate", quick: bool = False, executor=None, *
     fig_dir = out / "figures"
     fig_dir.mkdir(parents=True, exist_ok=True)
     # longest jobs first, so that the pool ends with short ones
-    order = ("viscosity", "md_viscosity", "relax", "md_steady", "steady")
+    order = ("viscosity", "md_viscosity", "relax", "distribution", "md_steady", "steady")
     jobs = [j for s in order for j in sections[s]]
     sweep = run_sweep(jobs, store, executor, max_workers=max_workers, retries=retries, progress=progress)
     recs = {s: _records(store, sections[s]) for s in sections}
@@ -510,6 +516,9 @@ def run_validation(out="results/validate", quick: bool = False, executor=None, *
             stem = "dsmc_vs_theory" if dim == 2 else f"dsmc_vs_theory_d{dim}"
             files += dsmc_vs_theory(pts, visc_points if dim == 2 else (), fig_dir, formats, dim=dim, name=stem)
     files += f_rel + f_vis
+    from ..particles.distribution import validation_figures
+
+    files += validation_figures(recs["distribution"], fig_dir, formats, ts.theories)
     all_recs = [r for rs in recs.values() for r in rs]
     cpu = sum(r["timings"].get("cpu_s", 0.0) for r in all_recs)
     wall = time.perf_counter() - start

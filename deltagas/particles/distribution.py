@@ -13,7 +13,9 @@ bins of width dc, plus <c^4> and <c^6>.  Densities are normalised so that they i
 Error bars: the records of every replica are cut into ``blocks`` contiguous blocks (a remainder at the
 start is dropped); the R x blocks block means are pooled, and each bin's error is their scatter over
 sqrt(R blocks) (:func:`deltagas.stats.block_average`, one bin at a time) -- honest for time-correlated
-records as long as blocks are longer than the correlation time.
+records as long as blocks are longer than the correlation time -- but at least the Poisson error
+sqrt(counts) of the bin's total count: in the far tail a block holds a few counts or none, and the scatter
+of so few is no estimate of the error (it is zero when no block holds any).
 
 What it is compared with
 ------------------------
@@ -168,12 +170,13 @@ class VelocityHistogram:
         def pooled(x):  # (R, K') -> MeanErr over R * blocks pooled block means
             return block_average(x.reshape(-1), R * blocks)
 
-        def per_bin(x):
+        def per_bin(x, counts, norm):
             est = [pooled(x[:, :, b]) for b in range(x.shape[2])]
-            return [e.mean for e in est], [e.err for e in est]
+            poisson = np.sqrt(counts.sum(axis=(0, 1))) / norm
+            return [e.mean for e in est], [max(e.err, float(p)) for e, p in zip(est, poisson)]
 
-        sp, sp_err = per_bin(speed)
-        cp, cp_err = per_bin(comp)
+        sp, sp_err = per_bin(speed, rec[:, :, :ns], N.sum() * self.dc)
+        cp, cp_err = per_bin(comp, rec[:, :, ns:3 * ns], dim * N.sum() * self.dc)
         outside = 1.0 - float(rec[:, :, :ns].sum() / N.sum())
         return VelocityDistribution(
             dim=int(dim), alpha=alpha, source=source, dc=self.dc, c_max=self.c_max,
@@ -319,7 +322,7 @@ class VelocityDistribution(ResultMixin):
 
         out = {"f_M": (0.0, 0.0)}
         for th in theories:
-            th = resolve_theory(th)
+            th = resolve_theory(th) if th is None or isinstance(th, str) else th  # any object with steady_state
             if self.alpha is None:
                 raise ValueError("a theory curve needs the run's alpha")
             st = th.steady_state(self.alpha, self.dim)
@@ -451,3 +454,16 @@ def distribution_figure(dist: VelocityDistribution, path, theories=(), formats=(
     fig.suptitle(ttl, fontsize=10)
     fig.tight_layout()
     return save_figure(fig, path, formats)
+
+
+def validation_figures(records, fig_dir, formats=("png", "pdf"), theories=()) -> list[Path]:
+    """The figures ``velocity_distribution_d<d>`` (and their CSVs) of ``deltagas validate``: one per DSMC
+    steady-state job record that measured the distribution (``distribution=True``)."""
+    files = []
+    for rec in records:
+        d = (rec.get("results") or {}).get("distribution")
+        if not d:
+            continue
+        dist = VelocityDistribution.from_dict(d)
+        files += dist.write(Path(fig_dir) / f"velocity_distribution_d{dist.dim}", theories, formats)
+    return files

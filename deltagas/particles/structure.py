@@ -4,19 +4,26 @@ static structure factor S(k).
 Definitions
 -----------
 * g(r) counts ordered pairs at distance r: g_b = C_b / (N n V_b) with C_b the pairs (i, j != i) in bin b,
-  n = N/V and V_b the volume (area) of the spherical shell of the bin -- freud's ``normalization_mode =
-  'exact'`` (:class:`freud.density.RDF`), so g -> (N - 1)/N at large r.  This is the normalisation in
+  n = N/V and V_b the volume (area) of the spherical shell of the bin -- the normalisation of freud's
+  :class:`freud.density.RDF` (``normalization_mode = 'exact'``; checked against it), so g -> (N - 1)/N at
+  large r.  g(r) out to ``r_max`` comes from :class:`freud.density.RDF` (at most :data:`RDF_MAX_BINS`
+  bins: building one costs time growing as the cube of its bins); the fine contact bins from freud's
+  neighbour search with the distances recomputed in double precision (:func:`pair_distances`).  This is the normalisation in
   which the collision frequency of an equilibrium fluid is exactly nu = chi nu_B with nu_B at the density
   n = N/V, so g(sigma+) and the MD's chi from the collision frequency estimate the same number.
 * The contact value g(sigma+) by extrapolation: on fine bins of width ``contact_dr`` over
   [sigma, sigma + contact_window], the polynomial g(r) = sum_{j <= degree} c_j (r - sigma)^j is fitted by
   least squares to the bin averages (each model bin value is the exact average of the polynomial over the
-  shell, weight r^(d-1)), and g(sigma+) = c_0.  Defaults (``ContactFit``): window 0.1 sigma, bins of
-  0.0025 sigma, degree 2.  The error bar is the block error of the per-configuration fits (the fit is linear
+  shell, weight r^(d-1)), and g(sigma+) = c_0.  Defaults (``ContactFit``): window 0.3 sigma, bins of
+  0.005 sigma, degree 3 -- chosen on elastic disks at phi = 0.2 and 0.4 (N = 2000, 6000 configurations),
+  where it agrees with chi from the collision frequency within 0.6 and 0.1 error bars, while degree 1 is
+  biased low already over 0.1 sigma at phi = 0.4 and degree 2 over 0.3 sigma (docs/particles.md).  The error bar is the block error of the per-configuration fits (the fit is linear
   in the data, so the mean of the fits is the fit of the mean).
 * S(k) = |sum_j exp(i k . r_j)|^2 / N averaged over the reciprocal-lattice vectors of the periodic box in
   bins of |k| (:class:`freud.diffraction.StaticStructureFactorDirect`, which samples ``k_points`` vectors
-  with uniform radial density).  freud's direct method is three-dimensional only; a disk configuration is
+  with uniform radial density; freud draws them at random, unseeded, so S(k) is reproducible only within its
+  error bars -- the one number of a resumed run that is not bit-identical).  freud's direct method is
+  three-dimensional only; a disk configuration is
   placed in a box whose third side is shorter than 2 pi / k_max, so that only k_z = 0 vectors lie below
   k_max: the two-dimensional S(k) exactly.
 
@@ -28,6 +35,7 @@ configurations spread over the sampling; :meth:`StructureObserver.result` return
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -41,6 +49,11 @@ from . import require
 from .observers import Observer
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
+
+
+#: threads of freud's computations.  One: on a machine shared with other jobs, freud's thread pool was seen to
+#: stall a 3 ms g(r) for 15 s, and one thread is as fast as two at the system sizes of the MD runs here.
+FREUD_THREADS = 1
 
 
 def _freud():
@@ -67,19 +80,65 @@ def _system(positions, box):
     return fbox, pts
 
 
-def pair_counts(positions, box, edges) -> np.ndarray:
-    """Ordered pairs (i, j != i) per distance bin ``edges`` (uniform) of positions (N, d) in the periodic box,
-    by :class:`freud.density.RDF`."""
+def pair_distances(positions, box, r_max) -> np.ndarray:
+    """Distances below ``r_max`` of all pairs i < j of positions (N, d) in the periodic box: the neighbour search
+    by freud (:class:`freud.locality.AABBQuery`), the distances recomputed in double precision (minimum image),
+    so that binning them is exact."""
+    fr = _freud()
+    pos = np.asarray(positions, dtype=float)
+    L = np.asarray(box, dtype=float)
+    if r_max >= 0.5 * L.min():
+        raise ValueError(f"r_max = {r_max:g} must be below half the shortest box side ({0.5 * L.min():g})")
+    fbox, pts = _system(pos, L)
+    with fr.parallel.NumThreads(FREUD_THREADS):
+        nl = fr.locality.AABBQuery(fbox, pts).query(pts, {"r_max": float(r_max) * (1 + 1e-6),
+                                                          "exclude_ii": True}).toNeighborList()
+    i, j = np.asarray(nl.query_point_indices), np.asarray(nl.point_indices)
+    keep = i < j
+    i, j = i[keep], j[keep]
+    dr = pos[i] - pos[j]
+    dr -= L * np.round(dr / L)
+    r = np.sqrt(np.sum(dr * dr, axis=1))
+    return r[r < r_max]
+
+
+#: freud's RDF costs time growing as the cube of its bins to build (0.01 s for 100, 5 s for 800) and refuses
+#: more than about a thousand: the g(r) grid uses at most this many, and the objects are built once
+RDF_MAX_BINS = 100
+
+
+@functools.lru_cache(maxsize=32)
+def _rdf(bins, r_min, r_max):
+    return _freud().density.RDF(bins=bins, r_max=r_max, r_min=r_min)
+
+
+def rdf_counts(positions, box, edges) -> np.ndarray:
+    """Ordered pairs per bin of a uniform grid ``edges`` (at most :data:`RDF_MAX_BINS` bins) by
+    :class:`freud.density.RDF` (its ``bin_counts``; freud bins in single precision, so a pair within ~1e-7 of
+    an edge may land in the neighbouring bin)."""
     fr = _freud()
     e = np.asarray(edges, dtype=float)
-    if e.size < 2 or not np.allclose(np.diff(e), e[1] - e[0], rtol=1e-9, atol=0):
-        raise ValueError("edges must be uniform")
+    nb = e.size - 1
+    if nb < 1 or nb > RDF_MAX_BINS or not np.allclose(np.diff(e), e[1] - e[0], rtol=1e-9, atol=0):
+        raise ValueError(f"edges must be a uniform grid of 1 to {RDF_MAX_BINS} bins, got {nb} bins")
     L = np.asarray(box, dtype=float)
     if e[-1] >= 0.5 * L.min():
         raise ValueError(f"r_max = {e[-1]:g} must be below half the shortest box side ({0.5 * L.min():g})")
-    rdf = fr.density.RDF(bins=e.size - 1, r_max=float(e[-1]), r_min=float(e[0]))
-    rdf.compute(system=_system(positions, L), reset=True)
+    rdf = _rdf(nb, float(e[0]), float(e[-1]))
+    with fr.parallel.NumThreads(FREUD_THREADS):
+        rdf.compute(system=_system(positions, L), reset=True)
     return np.asarray(rdf.bin_counts, dtype=float)
+
+
+def pair_counts(positions, box, edges, distances=None) -> np.ndarray:
+    """Ordered pairs (i, j != i) per distance bin ``edges`` of positions (N, d) in the periodic box (twice the
+    pairs i < j of :func:`pair_distances`, or of the given ``distances``)."""
+    e = np.asarray(edges, dtype=float)
+    if e.size < 2 or np.any(np.diff(e) <= 0):
+        raise ValueError("edges must increase")
+    if distances is None:
+        distances = pair_distances(positions, box, float(e[-1]))
+    return 2.0 * np.histogram(distances, e)[0]
 
 
 def g_of_r(counts, edges, n, volume, dim) -> np.ndarray:
@@ -100,7 +159,8 @@ def structure_factor(positions, box, k_max, bins, k_points=5000):
     lz = L[2] if d == 3 else 0.9 * 2 * math.pi / float(k_max)
     sf = fr.diffraction.StaticStructureFactorDirect(bins=int(bins), k_max=float(k_max), k_min=0.0,
                                                     num_sampled_k_points=int(k_points))
-    sf.compute(system=(fr.box.Box(L[0], L[1], lz), pts), reset=True)
+    with fr.parallel.NumThreads(FREUD_THREADS):
+        sf.compute(system=(fr.box.Box(L[0], L[1], lz), pts), reset=True)
     return np.asarray(sf.bin_centers, dtype=float), np.asarray(sf.S_k, dtype=float)
 
 
@@ -110,9 +170,9 @@ class ContactFit:
     """The extrapolation g(sigma+) = c_0 of a polynomial of ``degree`` in (r - sigma) fitted over
     [sigma, sigma + window] on bins of ``dr`` (units of sigma)."""
 
-    window: float = 0.1
-    dr: float = 0.0025
-    degree: int = 2
+    window: float = 0.3
+    dr: float = 0.005
+    degree: int = 3
 
     def __post_init__(self):
         if not (self.window > 0 and self.dr > 0 and self.window / self.dr >= self.degree + 2):
@@ -144,12 +204,13 @@ class ContactFit:
 # ------------------------------------------------------------------------------------ the observer
 @dataclass(frozen=True)
 class StructureBins:
-    """g(r) on [0, r_max) in bins of ``dr`` (units of sigma; r_max is capped below half the box), the contact
+    """g(r) on [0, r_max) in bins of ``dr`` (units of sigma; r_max is capped below half the box and at
+    :data:`RDF_MAX_BINS` bins), the contact
     fit, and S(k) up to ``k_max`` (1/sigma) in ``k_bins`` bins from ``k_points`` sampled vectors on
     ``sk_configurations`` configurations."""
 
     r_max: float = 5.0
-    dr: float = 0.02
+    dr: float = 0.05
     contact: ContactFit = ContactFit()
     k_max: float = 20.0
     k_bins: int = 200
@@ -199,8 +260,8 @@ class StructureObserver(Observer):
 
     def _grid(self, box):
         r_max = min(self.bins.r_max * self.sigma, 0.5 * float(np.min(box)) * (1 - 1e-9))
-        m = int(math.floor(r_max / (self.bins.dr * self.sigma)))
-        return np.arange(m + 1) * self.bins.dr * self.sigma
+        m = min(RDF_MAX_BINS, int(math.floor(r_max / (self.bins.dr * self.sigma))))
+        return np.linspace(0.0, m * self.bins.dr * self.sigma, m + 1)
 
     def observe(self, engine, step, sampling):
         if not sampling:
@@ -216,7 +277,7 @@ class StructureObserver(Observer):
             self.r_edges = self._grid(box)
             self.g = np.zeros((self.n_rows, self.r_edges.size - 1))
         n, vol = engine.n, float(np.prod(box))
-        self.g[row] = g_of_r(pair_counts(pos, box, self.r_edges), self.r_edges, n, vol, self.dim)
+        self.g[row] = g_of_r(rdf_counts(pos, box, self.r_edges), self.r_edges, n, vol, self.dim)
         self.gc[row] = g_of_r(pair_counts(pos, box, self.c_edges), self.c_edges, n, vol, self.dim)
         if row in self.sk_at:
             j = sorted(self.sk_at).index(row)

@@ -14,7 +14,8 @@ What a frame holds (HOOMD schema 2.0, written by ``gsd`` >= 5)
   x_file = x - L/2 for the package's x in [0, L) (in 2-d the z column is 0); ``velocity``; ``image`` (the
   periodic image counters, so that unwrapped trajectories x + image L can be rebuilt); ``diameter`` (sigma),
   ``mass``, one type (``disk`` or ``sphere``).  Floats are double precision by default (the engine's numbers
-  bit for bit); ``precision="single"`` halves the file.
+  bit for bit); ``precision="single"`` halves the file.  The schema stores the box in single precision;
+  ``log/deltagas/box`` keeps the exact side lengths, which :func:`read_frame` uses.
 * ``log/deltagas/run``: JSON with the kind of run, its parameters (seed included), the package version, the
   frame interval and the conventions above; ``log/deltagas/time``, ``.../temperature``,
   ``.../collisions``: per-frame scalars.
@@ -227,6 +228,7 @@ class TrajectoryWriter:
             im[:, :d] = np.asarray(images)
             f.particles.image = im
         f.log[_RUN_KEY] = self._run_json
+        f.log["deltagas/box"] = box.copy()  # configuration/box is single precision in the schema
         if time is not None:
             f.log["deltagas/time"] = np.array([float(time)])
         for k, v in (log or {}).items():
@@ -321,7 +323,8 @@ def read_frame(path, frame=-1) -> ParticleFrame:
         box = np.asarray(f.configuration.box, dtype=float)
         if np.any(box[3:] != 0):
             raise ValueError(f"{path}: only orthorhombic boxes are supported (tilt factors {box[3:].tolist()})")
-        L = box[:d]
+        exact = f.log.get("deltagas/box")
+        L = np.asarray(exact, dtype=float) if exact is not None and np.size(exact) == d else box[:d]
         pos = np.asarray(f.particles.position, dtype=float)[:, :d] + 0.5 * L
         vel = np.asarray(f.particles.velocity, dtype=float)[:, :d]
         im = f.particles.image
