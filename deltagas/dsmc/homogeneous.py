@@ -20,13 +20,13 @@ from numbers import Integral
 import numpy as np
 
 from .. import config
+from ..runner import run_arrays
 from .._results import ResultMixin
 from .._validation import check_alpha, check_delta, check_dim, check_positive
 from .._version import __version__
 from ..stats import MeanErr
 from ..theory import FirstSonine, resolve_theory
 from . import _kernels as K
-from ._runner import run_chunked
 from .observables import (beta, energy_change_sum, frequency_constant, g_moment_maxwell, g_moment_sonine,
                           sonine_coefficients)
 
@@ -245,7 +245,7 @@ def simulate(alpha, delta=0.0, dim=2, n=None, replicas=1, seed=0, temperature=1.
     density, sigma, mass : float
         n, sigma, m (only n sigma^(d-1) matters for the homogeneous equation).
     checkpoint, resume, max_chunks, progress, callback
-        See :func:`deltagas.dsmc._runner.run_chunked`.
+        See :func:`deltagas.runner.run`.
     threads : int, optional
         numba threads (results do not depend on it).
     batch, chunk_steps : int, optional
@@ -302,9 +302,9 @@ def simulate(alpha, delta=0.0, dim=2, n=None, replicas=1, seed=0, temperature=1.
             if sampler is not None:
                 sampler.record(arrays["v"], s0 + ns, arrays["dist"])
 
-    arrays, status = run_chunked(kind, params, n_steps, chunk_steps, init, advance, ("v",),
-                                 checkpoint=checkpoint, resume=resume, max_chunks=max_chunks,
-                                 progress=progress, desc=desc, callback=callback)
+    arrays, status = run_arrays(kind, params, n_steps, chunk_steps, init, advance, ("v",), checkpoint=checkpoint,
+                                resume=resume, every_s=config.DSMC_CHECKPOINT_SECONDS, max_chunks=max_chunks,
+                                progress=progress, desc=desc, callback=callback)
     final = np.zeros((replicas, K.N_REC))
     K.measure(arrays["v"], final)
     traj = _records_to_trajectory(params, arrays["rec"], final, status.step, status.complete, status.wall_s)

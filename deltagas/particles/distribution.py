@@ -277,7 +277,7 @@ class MDDistribution(Observer):
             self.rows[step - self.n_equil - 1] = self.histogram.rows(engine.velocities)[0]
 
     def arrays(self):
-        return {"rows": self.rows.copy()}
+        return {"rows": self.rows}  # written row by row: no copy (observers.py)
 
     def load_arrays(self, arrays):
         self.rows = np.array(arrays["rows"])

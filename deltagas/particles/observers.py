@@ -10,8 +10,10 @@ checkpoint, so that a resumed run continues it exactly.  The run calls, in this 
   checkpoint parameters (a resume with other observer settings is then refused, naming them).
 * ``observe(engine, step, sampling)`` after every step: ``step`` steps are done, ``sampling`` says whether
   that step was a sampling step (after the equilibration).  Only the engine's public API may be used.
-* ``arrays()`` when the run writes a checkpoint, ``load_arrays(arrays)`` when it resumes one (the keys
-  come back as written).
+* ``arrays()`` after every step of a run that writes checkpoints (the runner's snapshot, saved later),
+  ``load_arrays(arrays)`` when it resumes one (the keys come back as written).  As for the run's own sample
+  arrays: arrays written row by row (rows beyond the snapshot's step are rewritten after a resume) are handed
+  over as they are; anything changed in place must be copied.
 
 Observers never change the dynamics: a run with observers gives the same numbers as one without.
 """

@@ -285,9 +285,9 @@ class StructureObserver(Observer):
             self.k, self.sk[j] = structure_factor(pos, box, k_max, self.bins.k_bins, self.bins.k_points)
 
     def arrays(self):
-        out = {"gc": self.gc.copy(), "sk": self.sk.copy(), "k": self.k.copy()}
+        out = {"gc": self.gc, "sk": self.sk, "k": self.k}  # written row by row: no copies (observers.py)
         if self.g is not None:
-            out.update(g=self.g.copy(), r_edges=self.r_edges.copy())
+            out.update(g=self.g, r_edges=self.r_edges)
         return out
 
     def load_arrays(self, arrays):
