@@ -70,6 +70,23 @@ def test_show_hydro_fields_file_and_folder(tmp_path):
     assert "t = 2" in out["what"]
 
 
+def test_resolved_frames_round_trip_and_show_as_phase_space(tmp_path):
+    """Frames of a run resolved along x only (the inhomogeneous DSMC) through the public writer."""
+    from deltagas.particles.trajectory import read_frame
+
+    rng = np.random.default_rng(3)
+    x, v = rng.uniform(0, 50.0, 4000), rng.normal(size=(4000, 3))
+    v[:, 1] += 0.3 * np.sin(2 * np.pi * x / 50.0)
+    p = tmp_path / "slab.gsd"
+    with TrajectoryWriter.create(p, 3, {"kind": "dsmc.slab", "parameters": {"seed": 1}}) as w:
+        w.write_resolved(7, x, v, 50.0, time=1.5)
+    f = read_frame(p)
+    assert f.resolved_axes == 1 and np.array_equal(f.velocities, v) and np.allclose(f.positions[:, 0], x, atol=1e-12)
+    assert np.allclose(f.positions[:, 1:], 25.0)
+    out = show(p, out=tmp_path / "s.png")
+    assert "phase space" in out["what"] and _png(out["files"][0])
+
+
 def test_show_cli_and_one_line_errors(tmp_path, capsys):
     p = tmp_path / "t.gsd"
     rng = np.random.default_rng(0)

@@ -8,6 +8,8 @@ What is drawn, by the kind of FILE
   |V| / v0; spheres either as a slice (every sphere cut by the plane z = z0 drawn as the circle of its
   cross-section, radius (sigma^2/4 - (z - z0)^2)^(1/2)) or as a projection along z (all spheres, the nearer
   drawn over the farther);
+* a GSD frame of a run resolved along x only (``TrajectoryWriter.write_resolved``: the inhomogeneous DSMC):
+  v_x and v_y against x, and the slab profiles of n, u_y and T;
 * a homogeneous DSMC checkpoint (velocities only, no positions): the velocity cloud (v_x, v_y) of the first
   replica and the reduced-speed histogram beside f_M;
 * a hydro fields file (``fields_NNNNN.npz`` of ``deltagas hydro run``) or its output folder (``--frame``
@@ -165,6 +167,41 @@ def draw_configuration(frame, out=None, color="energy", view="slice", z=None, dp
     return save_figure(fig, target, formats, dpi=dpi), what
 
 
+def draw_phase_space(frame, out=None, color="energy", dpi=150):
+    """A frame resolved along x only (the inhomogeneous DSMC): v_x and v_y against x, and the local density,
+    mean v_y and temperature in 32 slabs."""
+    from ..io import pyplot, save_figure
+
+    plt = pyplot()
+    vals, label = _colour_values(frame, color)
+    x = np.mod(frame.positions[:, 0], frame.box[0])
+    v = frame.velocities
+    fig, ax = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
+    m = min(frame.n, 40000)
+    for a, comp in zip(ax[0], (0, 1)):
+        sc = a.scatter(x[:m], v[:m, comp], s=1, c=vals[:m], cmap="viridis", rasterized=True)
+        a.set_ylabel(f"v_{'xy'[comp]}")
+    fig.colorbar(sc, ax=ax[0].tolist(), label=label)
+    nb = 32
+    b = np.minimum((x / frame.box[0] * nb).astype(int), nb - 1)
+    cnt = np.bincount(b, minlength=nb)
+    uy = np.bincount(b, v[:, 1], nb) / np.maximum(cnt, 1)
+    vv = np.sum((v - v.mean(axis=0)) ** 2, axis=1)
+    temp = frame.mass * (np.bincount(b, vv, nb) / np.maximum(cnt, 1)) / frame.dim
+    mid = (np.arange(nb) + 0.5) * frame.box[0] / nb
+    ax[1, 0].plot(mid, cnt / cnt.mean(), "k.-", label="n / <n>")
+    ax[1, 0].plot(mid, temp / temp.mean(), "C3.-", label="T / <T>")
+    ax[1, 0].legend(fontsize=8)
+    ax[1, 1].plot(mid, uy, "C0.-")
+    ax[1, 1].set_ylabel("u_y")
+    for a in ax[1]:
+        a.set_xlabel("x")
+    fig.suptitle(f"{Path(frame.source).name} frame {frame.frame} (step {frame.step}): {frame.n} particles resolved "
+                 f"along x", fontsize=9)
+    target, formats = _figure_targets(out, Path(frame.source).with_name(f"{Path(frame.source).stem}_frame{frame.frame}"))
+    return save_figure(fig, target, formats, dpi=dpi), f"{frame.n} particles resolved along x (phase space)"
+
+
 def draw_velocities(state, out=None, dpi=150):
     """The velocity cloud of the first replica and the reduced-speed histogram of all, beside f_M."""
     from ..io import pyplot, save_figure
@@ -233,7 +270,9 @@ def draw_fields(fields, out=None, dpi=150):
 def show(path, frame=-1, out=None, color="energy", view="slice", z=None, dpi=150) -> dict:
     """Draw ``path`` (see the module docstring); returns {"files": [...], "what": ...}."""
     kind, obj = load(path, frame)
-    if kind == "particles":
+    if kind == "particles" and obj.resolved_axes == 1:
+        files, what = draw_phase_space(obj, out, color, dpi)
+    elif kind == "particles":
         files, what = draw_configuration(obj, out, color, view, z, dpi)
     elif kind == "velocities":
         files, what = draw_velocities(obj, out, dpi)

@@ -16,6 +16,9 @@ What a frame holds (HOOMD schema 2.0, written by ``gsd`` >= 5)
   ``mass``, one type (``disk`` or ``sphere``).  Floats are double precision by default (the engine's numbers
   bit for bit); ``precision="single"`` halves the file.  The schema stores the box in single precision;
   ``log/deltagas/box`` keeps the exact side lengths, which :func:`read_frame` uses.
+* A run that resolves positions along x only (the inhomogeneous DSMC) writes them with
+  :meth:`TrajectoryWriter.write_resolved`: the other coordinates at the box centre, ``log/deltagas/resolved_axes``
+  = 1.
 * ``log/deltagas/run``: JSON with the kind of run, its parameters (seed included), the package version, the
   frame interval and the conventions above; ``log/deltagas/time``, ``.../temperature``,
   ``.../collisions``: per-frame scalars.
@@ -240,6 +243,17 @@ class TrajectoryWriter:
         self.frames += 1
         self.last_step = step
 
+    def write_resolved(self, step, x, velocities, length, **kw):
+        """A frame of a simulation that resolves positions along x only (the inhomogeneous DSMC, periodic in
+        x on [0, length)): x in the first column, the unresolved coordinates at the box centre (0 in the
+        file), the box a cube of side ``length`` (its other sides are nominal), and ``log/deltagas/resolved_axes``
+        = 1 so that readers (:func:`deltagas.particles.show.show`) know.  Other keywords as :meth:`write`."""
+        x = np.asarray(x, dtype=float).reshape(-1)
+        pos = np.full((x.size, self.dim), 0.5 * float(length))
+        pos[:, 0] = x
+        log = dict(kw.pop("log", None) or {}, resolved_axes=1)
+        self.write(step, pos, velocities, np.full(self.dim, float(length)), log=log, **kw)
+
     def close(self):
         if self._fl is not None:
             self._fl.close()
@@ -277,6 +291,7 @@ class ParticleFrame:
     run: dict = field(default_factory=dict)
     source: str = ""
     frame: int = 0
+    resolved_axes: int | None = None  # 1: only x is resolved (write_resolved); None: every axis
 
     @property
     def n(self) -> int:
@@ -332,9 +347,10 @@ def read_frame(path, frame=-1) -> ParticleFrame:
         diam = np.asarray(f.particles.diameter, dtype=float)
         mass = np.asarray(f.particles.mass, dtype=float)
         t = f.log.get("deltagas/time")
+        ra = f.log.get("deltagas/resolved_axes")
         return ParticleFrame(pos, vel, L, float(diam[0]) if diam.size else 1.0, float(mass[0]) if mass.size else 1.0,
                              images, int(f.configuration.step), float(t[0]) if t is not None else None, run,
-                             str(path), k)
+                             str(path), k, int(ra[0]) if ra is not None else None)
 
 
 # ------------------------------------------------------------------------------------ MD observer
