@@ -2,6 +2,8 @@
 
     python scripts/particles_validate.py chi          [--out results/particles]  chi_contact from g(r) beside chi
                                                       from the collision frequency and the virial, and the EOS
+    python scripts/particles_validate.py contact                                 the contact extrapolation: window
+                                                      and degree against chi from the collision frequency
     python scripts/particles_validate.py distribution                            DSMC (and MD) velocity distributions
     python scripts/particles_validate.py report                                  markdown tables of the records
 
@@ -50,6 +52,36 @@ def chi(args):
         print(f"alpha={alpha} d={dim} phi={phi}: chi_contact={s.chi_contact:.5f} chi_nu={r.chi:.5f} "
               f"chi_virial={r.chi_virial:.5f} eos={ref['chi_eos']:.5f} ({ref['chi_collision_frequency_sigmas']:+.1f} "
               f"sigma) [{row['wall_s']:.0f} s]", flush=True)
+
+
+def contact(args):
+    """Elastic disks at phi = 0.2, 0.4 (N = 2000, 6000 configurations): g(sigma+) by every (window, degree)
+    beside chi from the collision frequency -- the table behind the default ContactFit."""
+    import numpy as np
+
+    from deltagas.md import run_steady
+    from deltagas.particles.structure import ContactFit, StructureBins, StructureObserver
+    from deltagas.stats import block_average
+
+    for phi in (0.2, 0.4):
+        path = Path(args.out) / "contact" / f"phi{phi:g}.json"
+        if path.exists():
+            continue
+        ob = StructureObserver(StructureBins(r_max=1.5, contact=ContactFit(window=0.3, dr=0.0025, degree=2),
+                                             sk_configurations=1, k_points=100, k_max=2.0, k_bins=5))
+        r = run_steady(1.0, phi, args.n, 2, seed=7, samples=6000, observers=[ob])
+        rows = []
+        for w in (0.05, 0.1, 0.15, 0.2, 0.3):
+            m = int(round(w / 0.0025))
+            for deg in (1, 2, 3, 4):
+                c = ContactFit(window=w, dr=0.0025, degree=deg).coefficients(ob.gc[:, :m], ob.c_edges[:m + 1], 1.0, 2)
+                b = block_average(c[:, 0], 16)
+                rows.append({"window": w, "degree": deg, "g_contact": _me(b),
+                             "sigmas": (b.mean - r.chi.mean) / float(np.hypot(b.err, r.chi.err))})
+                print(f"phi={phi} window={w} degree={deg}: {b.mean:.5f} +- {b.err:.5f} "
+                      f"({rows[-1]['sigmas']:+.1f} sigma from chi_nu = {r.chi.mean:.5f} +- {r.chi.err:.5f})", flush=True)
+        write_json(path, run_record("scripts/particles_validate.py contact", vars(args),
+                                    result={"phi": phi, "chi_nu": _me(r.chi), "rows": rows}))
 
 
 def distribution(args):
@@ -110,13 +142,13 @@ def report(args):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("what", choices=("chi", "distribution", "report"))
+    ap.add_argument("what", choices=("chi", "contact", "distribution", "report"))
     ap.add_argument("--out", default="results/particles")
     ap.add_argument("--n", type=int, default=2000)
     ap.add_argument("--samples", type=int, default=4000)
     ap.add_argument("--seed", type=int, default=1)
     args = ap.parse_args()
-    {"chi": chi, "distribution": distribution, "report": report}[args.what](args)
+    {"chi": chi, "contact": contact, "distribution": distribution, "report": report}[args.what](args)
 
 
 if __name__ == "__main__":
