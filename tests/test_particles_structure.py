@@ -160,3 +160,38 @@ def test_analyse_uses_the_run_blocks():
     g = np.ones((64, 10))
     res = analyse(g, np.linspace(0, 1, 11), gc, ce, np.zeros(3), np.zeros((0, 3)), fit, 2, 1.0, 8)
     assert res.chi_contact.n == 8 and res.chi_contact.mean == pytest.approx(2.0, abs=0.01)
+
+
+def test_cli_md_steady_structure_distribution_trajectory(tmp_path, capsys, monkeypatch):
+    import json
+
+    from deltagas.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    rc = main(["md", "steady", "--alpha", "0.9", "--phi", "0.2", "--n", "300", "--samples", "48", "--equil", "4",
+               "--every", "0.5", "--blocks", "8", "--quiet", "--json", "--structure", "st", "--distribution",
+               "--trajectory", "t.gsd", "--figure-formats", "png"])
+    out = capsys.readouterr().out
+    assert rc == 0
+    d = json.loads(out)
+    assert set(d["chi_contact"]) == {"mean", "err"} and d["chi_contact"]["err"] > 0
+    assert d["structure"]["references"]["chi_collision_frequency"]["mean"] == d["chi"]["mean"]
+    assert d["trajectory"]["frames"] == 8 + 48  # default: 100 frames at most, one per step here
+    for f in ("st_gr.csv", "st_contact.csv", "st_sk.csv", "st.png", "md_distribution_speed.csv",
+              "md_distribution.png", "t.gsd"):
+        assert (tmp_path / f).exists(), f
+    assert "speed" in d["distribution"]["verdict"]
+    assert main(["md", "steady", "--alpha", "0.9", "--phi", "0.2", "--n", "300", "--trajectory-every", "2"]) == 2
+
+
+def test_cli_dsmc_steady_distribution(tmp_path, capsys):
+    import json
+
+    from deltagas.cli import main
+
+    rc = main(["dsmc", "steady", "--alpha", "0.8", "--n", "2000", "--replicas", "2", "--t-equil", "5", "--t-run",
+               "40", "--blocks", "4", "--quiet", "--json", "--distribution", str(tmp_path / "dd"),
+               "--figure-formats", "png"])
+    d = json.loads(capsys.readouterr().out)
+    assert rc == 0 and d["distribution"]["samples"] > 0 and "curves" in d["distribution"]["verdict"]["speed"]
+    assert (tmp_path / "dd.png").exists() and (tmp_path / "dd_component.csv").exists()
