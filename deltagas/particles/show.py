@@ -87,14 +87,14 @@ def _load_state(path):
 
         c = load_configuration(path)
         return "particles", ParticleFrame(c.positions, c.velocities, np.asarray(c.box, float), c.sigma, c.mass,
-                                          c.images, 0, c.time, {"kind": kind, "parameters": params}, str(path), 0)
+                                          c.time, c.images, run={"kind": kind, "parameters": params}, source=str(path))
     if kind.startswith("md."):
         from ..md.engine import EventDrivenMD
 
         eng = EventDrivenMD.from_state({k[len("engine_"):]: v for k, v in state.items() if k.startswith("engine_")})
         return "particles", ParticleFrame(eng.positions, eng.velocities, eng.box.copy(), eng.sigma, eng.mass,
-                                          eng.images, int(header.get("extra", {}).get("step", 0)), eng.time,
-                                          {"kind": kind, "parameters": params}, str(path), 0)
+                                          eng.time, eng.images, step=int(header.get("extra", {}).get("step", 0)),
+                                          run={"kind": kind, "parameters": params}, source=str(path))
     if kind.startswith("dsmc.") and "v" in state and np.asarray(state["v"]).ndim == 3:
         return "velocities", {"v": np.asarray(state["v"]), "kind": kind, "parameters": params, "source": str(path),
                               "step": int(header.get("extra", {}).get("step", 0))}

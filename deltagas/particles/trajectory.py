@@ -45,6 +45,7 @@ import numpy as np
 from .._results import jsonable
 from .._version import __version__
 from ..io import atomic_path
+from ..md.initial import Configuration
 from . import require
 from .observers import Observer
 
@@ -275,35 +276,17 @@ def _size(path) -> int:
 
 # ------------------------------------------------------------------------------------ reading
 @dataclass
-class ParticleFrame:
-    """One frame of a particle state in the package's conventions: ``positions`` (N, d) in [0, L)^d,
-    ``velocities`` (N, d), ``box`` (d,), ``sigma``, ``mass``, ``images`` (N, d) or None, ``step``, ``time``
-    (None if not recorded), ``run`` (the run record), ``source`` and ``frame`` (where it came from)."""
+class ParticleFrame(Configuration):
+    """One frame of a particle state in the package's conventions: a
+    :class:`deltagas.md.initial.Configuration` (``positions`` (N, d) in [0, L)^d, ``velocities``, ``box``,
+    ``sigma``, ``mass``, ``time``, ``images``) with where it came from: ``step``, ``run`` (the run record),
+    ``source``, ``frame``, and ``resolved_axes`` (1 for frames of :meth:`TrajectoryWriter.write_resolved`)."""
 
-    positions: np.ndarray
-    velocities: np.ndarray
-    box: np.ndarray
-    sigma: float = 1.0
-    mass: float = 1.0
-    images: np.ndarray | None = None
     step: int = 0
-    time: float | None = None
     run: dict = field(default_factory=dict)
     source: str = ""
     frame: int = 0
-    resolved_axes: int | None = None  # 1: only x is resolved (write_resolved); None: every axis
-
-    @property
-    def n(self) -> int:
-        return int(self.positions.shape[0])
-
-    @property
-    def dim(self) -> int:
-        return int(self.positions.shape[1])
-
-    def temperature(self) -> float:
-        v = self.velocities - self.velocities.mean(axis=0)
-        return self.mass * float(np.sum(v * v)) / (self.dim * self.n)
+    resolved_axes: int | None = None
 
 
 def frame_count(path) -> int:
@@ -349,8 +332,8 @@ def read_frame(path, frame=-1) -> ParticleFrame:
         t = f.log.get("deltagas/time")
         ra = f.log.get("deltagas/resolved_axes")
         return ParticleFrame(pos, vel, L, float(diam[0]) if diam.size else 1.0, float(mass[0]) if mass.size else 1.0,
-                             images, int(f.configuration.step), float(t[0]) if t is not None else None, run,
-                             str(path), k, int(ra[0]) if ra is not None else None)
+                             float(t[0]) if t is not None else None, images, step=int(f.configuration.step), run=run,
+                             source=str(path), frame=k, resolved_axes=int(ra[0]) if ra is not None else None)
 
 
 # ------------------------------------------------------------------------------------ MD observer
