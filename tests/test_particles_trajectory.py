@@ -74,11 +74,11 @@ class _Spy(Observer):
 
     name = "spy"
 
-    def __init__(self, stride):
-        self.stride, self.seen = stride, {}
+    def __init__(self, stride, steps=None):
+        self.stride, self.steps, self.seen = stride, steps, {}
 
     def observe(self, engine, step, sampling):
-        if step % self.stride == 0:
+        if step % self.stride == 0 and (self.steps is None or step in self.steps):
             self.seen[step] = (engine.positions.copy(), engine.velocities.copy(), engine.images.copy())
 
 
@@ -177,3 +177,27 @@ def test_trajectory_options_are_checked_and_gsd_is_optional(monkeypatch, tmp_pat
 
     assert main(["md", "steady", "--alpha", "0.9", "--phi", "0.1", "--n", "100", "--trajectory",
                  str(tmp_path / "x.gsd"), "--quiet"]) == 2
+
+
+@pytest.mark.slow
+def test_a_100000_particle_run_with_100_frames(tmp_path):
+    """The target: 10^5 disks, 100 frames, read back bit for bit by gsd, opened by freud, drawn in < 5 s."""
+    path = tmp_path / "big.gsd"
+    spy = _Spy(1, steps={1, 50, 100})
+    run_steady(0.9, 0.25, 100_000, 2, seed=1, equilibration=0, samples=100, sample_every=1.0, blocks=4,
+               observers=[MDTrajectory(path, every=1.0), spy])
+    with gsd_hoomd.open(str(path)) as t:
+        assert len(t) == 100
+        for s, (p, v, im) in spy.seen.items():
+            f = t[s - 1]
+            assert f.configuration.step == s and f.particles.N == 100_000
+            assert np.array_equal(f.particles.position[:, :2], p - 0.5 * f.log["deltagas/box"])
+            assert np.array_equal(f.particles.velocity[:, :2], v) and np.array_equal(f.particles.image[:, :2], im)
+        rdf = freud.density.RDF(bins=50, r_max=5.0)
+        rdf.compute(system=t[-1])
+        assert rdf.rdf[:19].max() == 0 and 0.9 < rdf.rdf[-10:].mean() < 1.1
+    t0 = time.perf_counter()
+    out = subprocess.run([sys.executable, "-m", "deltagas", "show", str(path), "--out", str(tmp_path / "big.png")],
+                         cwd=tmp_path, env=dict(os.environ, PYTHONPATH=str(ROOT)), capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert time.perf_counter() - t0 < 5.0
