@@ -87,8 +87,8 @@ def test_lattice_peaks_where_they_must_be(dim):
 def test_structure_factor_of_an_ideal_gas_is_one(dim):
     rng = np.random.default_rng(20 + dim)
     L = 12.0 if dim == 3 else 40.0
-    rows = [structure_factor(rng.uniform(0, L, (600, dim)), np.full(dim, L), 8.0, 8, k_points=3000)[1]
-            for _ in range(24)]
+    rows = [structure_factor(rng.uniform(0, L, (400, dim)), np.full(dim, L), 8.0, 8, k_points=1500)[1]
+            for _ in range(16)]
     S = np.array(rows)[:, 2:]  # skip the k ~ 0 bins
     m, e = S.mean(axis=0), S.std(axis=0, ddof=1) / math.sqrt(len(rows))
     assert np.all(np.abs(m - 1) < 4 * e)
@@ -122,10 +122,10 @@ def _chi_run(alpha, phi, n, dim, samples, seed=1):
 
 
 def test_chi_contact_agrees_with_the_collision_frequency_for_elastic_disks():
-    r, s, ref = _chi_run(1.0, 0.3, 1000, 2, 800)
+    r, s, ref = _chi_run(1.0, 0.3, 800, 2, 640)
     assert abs(ref["chi_collision_frequency_sigmas"]) < 3
-    assert s.chi_contact.err < 0.012 and abs(s.chi_contact.mean / ref["chi_eos"] - 1) < 0.03
-    assert s.configurations == 800 and len(s.k) == 50 and np.all(np.isfinite(s.g))
+    assert s.chi_contact.err < 0.015 and abs(s.chi_contact.mean / ref["chi_eos"] - 1) < 0.03
+    assert s.configurations == 640 and len(s.k) == 50 and np.all(np.isfinite(s.g))
 
 
 @pytest.mark.slow

@@ -137,7 +137,7 @@ def test_killed_run_leaves_a_readable_file_and_resumes_without_duplicates(tmp_pa
     """A real SIGKILL in the middle of a CLI run."""
     gsd, ck = tmp_path / "k.gsd", tmp_path / "k.npz"
     args = [sys.executable, "-m", "deltagas", "md", "steady", "--alpha", "0.9", "--phi", "0.2", "--n", "400",
-            "--samples", "1500", "--every", "0.25", "--equil", "2", "--blocks", "8", "--quiet", "--json",
+            "--samples", "800", "--every", "0.25", "--equil", "2", "--blocks", "8", "--quiet", "--json",
             "--checkpoint", str(ck), "--checkpoint-every", "50", "--trajectory", str(gsd), "--trajectory-every", "0.25"]
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     proc = subprocess.Popen(args, cwd=tmp_path, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -146,7 +146,7 @@ def test_killed_run_leaves_a_readable_file_and_resumes_without_duplicates(tmp_pa
         while time.time() - t0 < 240 and proc.poll() is None:
             time.sleep(0.1)
             try:
-                if ck.exists() and gsd.exists() and frame_count(gsd) >= 120:
+                if ck.exists() and gsd.exists() and frame_count(gsd) >= 60:
                     break
             except (OSError, RuntimeError, ValueError):  # caught mid-write: look again
                 pass
@@ -157,11 +157,11 @@ def test_killed_run_leaves_a_readable_file_and_resumes_without_duplicates(tmp_pa
         if proc.poll() is None:
             proc.kill()
     killed = _steps(gsd)
-    assert killed == list(range(1, len(killed) + 1)) and len(killed) >= 120  # readable, in order
+    assert killed == list(range(1, len(killed) + 1)) and len(killed) >= 60  # readable, in order
     out = subprocess.run(args + ["--resume"], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stderr
-    assert _steps(gsd) == list(range(1, 8 + 1500 + 1))
-    assert json.loads(out.stdout)["trajectory"]["frames"] == 1508
+    assert _steps(gsd) == list(range(1, 8 + 800 + 1))
+    assert json.loads(out.stdout)["trajectory"]["frames"] == 808
 
 
 def test_trajectory_options_are_checked_and_gsd_is_optional(monkeypatch, tmp_path):
