@@ -149,7 +149,8 @@ def g_of_r(counts, edges, n, volume, dim) -> np.ndarray:
 
 def structure_factor(positions, box, k_max, bins, k_points=5000):
     """(k bin centres, S(k)) of one configuration by freud's direct method (2-d: the thin-box embedding of
-    the module docstring); ``k_points``: number of k vectors sampled (0: all)."""
+    the module docstring); ``k_points``: number of k vectors sampled (0: all).  Bins below the smallest
+    wave number of the box, 2 pi / L, are NaN."""
     fr = _freud()
     pos = np.asarray(positions, dtype=float)
     L = np.asarray(box, dtype=float)
@@ -161,7 +162,10 @@ def structure_factor(positions, box, k_max, bins, k_points=5000):
                                                     num_sampled_k_points=int(k_points))
     with fr.parallel.NumThreads(FREUD_THREADS):
         sf.compute(system=(fr.box.Box(L[0], L[1], lz), pts), reset=True)
-    return np.asarray(sf.bin_centers, dtype=float), np.asarray(sf.S_k, dtype=float)
+    k = np.asarray(sf.bin_centers, dtype=float)
+    S = np.asarray(sf.S_k, dtype=float).copy()
+    S[k < 2 * math.pi / float(np.min(L))] = np.nan  # below the smallest k of the box (k = 0 has S = N)
+    return k, S
 
 
 # ------------------------------------------------------------------------------------ contact value
