@@ -447,12 +447,14 @@ def distribution_figure(dist: VelocityDistribution, path, theories=(), formats=(
                 ax.set_ylabel("density / f_M")
             else:
                 ax.set_ylabel("P(|c|)" if which == "speed" else "p(c_x)")
-        axes[row, 0].legend(fontsize=7, loc="upper right")
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="upper center", ncol=min(len(labels), 3), fontsize=8, frameon=False,
+               bbox_to_anchor=(0.5, 0.955))
     ttl = title or (f"{dist.source} velocity distribution, d = {dist.dim}"
                     + (f", alpha = {dist.alpha:g}" if dist.alpha is not None else "")
                     + f": {dist.samples:.3g} velocities in {dist.records} records")
     fig.suptitle(ttl, fontsize=10)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0, 1, 0.92))
     return save_figure(fig, path, formats)
 
 
