@@ -1,129 +1,194 @@
-"""Throughput of the event-driven MD engine (deltagas.md): events and collisions per second on one core.
+"""Throughput of the event-driven MD engines (deltagas.md): collisions and events per second on one core,
+the neighbour-list engine (``engine="lists"``, the default) against the cell-list engine (``"cells"``, the
+earlier one) measured in the same run.
 
-    python benchmarks/md_throughput.py                 # N = 1e3, 1e4, 1e5; phi = 0.05, 0.25, 0.45; d = 2, 3 (~3-4 min)
-    python benchmarks/md_throughput.py --big           # also N = 1e6 (several more minutes, ~1 GB)
-    python benchmarks/md_throughput.py --sizes 32000 --dims 3 --phis 0.25
-    python benchmarks/md_throughput.py --json out.json
+    python benchmarks/md_throughput.py --quick          # the target rows (~4 min)
+    python benchmarks/md_throughput.py                  # the full table (~1 h: run it in parts, below)
+    python benchmarks/md_throughput.py --dims 2 --sizes 1e4,1e5 --phis 0.2 --models delta
+    python benchmarks/md_throughput.py --engines lists --dims 3 --sizes 1e6 --phis 0.25   # one engine only
+    python benchmarks/md_throughput.py --json out.json  # rows as JSON (appended to if the file exists)
 
-Elastic hard disks/spheres (alpha = 1, Delta = 0) from a melted lattice.  Each configuration is warmed up
-(particles re-sorted in cell order, as in a long run), then timed ``--repeats`` times; the best repeat is
-reported (on a shared machine the best is the least disturbed), as CPU time of this process (one core)
-and wall time.  "events" counts every processed event: collisions, cell crossings and stale predictions.
+Grid: d = 2 (phi = 0.05, 0.2, 0.4; N = 1e4, 1e5, 1e6) and d = 3 (phi = 0.1, 0.25, 0.45; N = 32 000 and 1e6),
+elastic (alpha = 1) and Delta-model (alpha = 0.9, Delta at its steady value for T = 1: the steady state,
+whose Delta* does not depend on Delta), from a melted lattice.  Each engine is built from the same
+configuration, warmed up (``--warm`` events per particle), re-sorted in space (as the periodic re-sort
+keeps a long run), then timed ``--repeats`` times over ``--events`` events (default max(1e6, N)); the best
+repeat is reported, as CPU time of this process (one core).  "events" counts every processed event:
+collisions, stale predictions and shell exits (lists) or cell crossings (cells).
 
-Baseline measured in the same run: the brute-force O(N^2) reference engine of the tests (all pairs, all
-images, NumPy-vectorised) against this engine at the same small N; the ratio is printed.
+Quiet machine: every timed repeat also records how much CPU the *other* processes used meanwhile (from
+/proc/stat, in cores; 0 = quiet; this machine has 2).  Run it under ``flock /tmp/deltagas-cpu.lock`` and
+quote rows whose ``other`` stays near 0.
 
-Targets: >= 1e6 events/s at N = 1e4 in d = 2; >= 3.7e5 collisions/s for elastic spheres at N = 32 000,
-phi = 0.25, d = 3.
+Targets (issue "Event-driven MD ahead of the best C code"): 3D elastic spheres, N = 32 000, phi = 0.25:
+>= 6e5 collisions/s; 2D Delta-model disks, alpha = 0.9, phi = 0.2: >= 6e5 collisions/s at N = 1e5, and
+N = 1e6 no more than 1.5x slower per collision than N = 1e4; the lists engine's arrays at N = 1e6, d = 3:
+< 1 GB.
 """
 
 from __future__ import annotations
 
 import argparse
+import gc
 import json
+import math
+import os
 import platform
-import sys
+import resource
 import time
 from pathlib import Path
 
+import numpy as np
+
+from deltagas import steady_state
 from deltagas.md import EventDrivenMD, random_configuration
 
-TARGETS = [  # (dim, n, phi, quantity, value)
-    (2, 10_000, None, "events", 1.0e6),
-    (3, 32_000, 0.25, "collisions", 3.7e5),
-]
+PHIS = {2: (0.05, 0.2, 0.4), 3: (0.1, 0.25, 0.45)}
+SIZES = {2: (10_000, 100_000, 1_000_000), 3: (32_000, 1_000_000)}
+MODELS = {"elastic": 1.0, "delta": 0.9}
+QUICK = [(3, 32_000, 0.25, "elastic"), (2, 10_000, 0.2, "delta"), (2, 100_000, 0.2, "delta")]
+TARGET_COLL = 6e5
 
 
-def measure(dim, n, phi, repeats, events=None, seed=1):
-    conf = random_configuration(n, phi, dim, seed=seed, melt=2)
-    eng = EventDrivenMD.from_configuration(conf)
-    eng.run(events=min(60 * n, 4_000_000))  # warm-up: past the first re-sort, away from the lattice
-    m = int(events or max(1_000_000, 2 * n))
+def _busy_seconds():
+    """CPU seconds the whole machine has been busy (all cores, from /proc/stat)."""
+    try:
+        with open("/proc/stat") as f:
+            v = [int(x) for x in f.readline().split()[1:]]
+    except OSError:
+        return math.nan
+    return (sum(v) - v[3] - v[4]) / os.sysconf("SC_CLK_TCK")
+
+
+def _delta(alpha, dim):
+    """Delta whose dilute steady temperature is 1 (0 for alpha = 1)."""
+    if alpha == 1.0:
+        return 0.0
+    return float(steady_state(alpha, dim).delta_star) * math.sqrt(2.0)  # Delta* = Delta / (2T/m)^(1/2)
+
+
+def engine_bytes(e):
+    """Bytes of the engine's arrays (its whole state)."""
+    return int(sum(np.asarray(v).nbytes for v in e.state().values()))
+
+
+def measure(conf, name, alpha, delta, repeats, events, warm):
+    e = EventDrivenMD.from_configuration(conf, alpha=alpha, delta=delta, engine=name)
+    nbytes = engine_bytes(e)
+    e.run(events=int(warm * e.n))
+    e.sort()
+    m = int(events or max(1_000_000, e.n))
     best = None
     for _ in range(repeats):
-        c0 = eng.counters
-        t0, w0 = time.process_time(), time.perf_counter()
-        eng.run(events=m)
-        cpu, wall = time.process_time() - t0, time.perf_counter() - w0
-        c1 = eng.counters
-        ev, co = c1["events"] - c0["events"], c1["collisions"] - c0["collisions"]
-        row = {"dim": dim, "n": n, "phi": phi, "events": ev, "collisions": co,
-               "events_per_s": ev / cpu, "collisions_per_s": co / cpu,
-               "events_per_s_wall": ev / wall, "collisions_per_s_wall": co / wall,
-               "cells": [int(x) for x in eng.nc[:dim]], "stale_fraction": (c1["stale"] - c0["stale"]) / ev,
-               "crossing_fraction": (c1["crossings"] - c0["crossings"]) / ev}
-        if best is None or row["events_per_s"] > best["events_per_s"]:
+        c0 = e.counters
+        b0, t0, w0 = _busy_seconds(), time.process_time(), time.perf_counter()
+        e.run(events=m)
+        cpu, wall, busy = time.process_time() - t0, time.perf_counter() - w0, _busy_seconds() - b0
+        c1 = e.counters
+        d = {k: c1[k] - c0[k] for k in c1}
+        co = d["collisions"]
+        row = {"engine": name, "events": d["events"], "collisions": co, "cpu_s": cpu,
+               "events_per_s": d["events"] / cpu, "collisions_per_s": co / cpu,
+               "other_cores": max(0.0, (busy - cpu) / wall),
+               "stale_per_collision": d["stale"] / co,
+               "exits_per_collision": d.get("exits", 0) / co, "crossings_per_collision": d["crossings"] / co,
+               "bytes": nbytes, "describe": repr(e)}
+        if best is None or row["collisions_per_s"] > best["collisions_per_s"]:
             best = row
+    del e
+    gc.collect()
     return best
-
-
-def baseline(n=100, dim=2, phi=0.25, collisions=300):
-    """The O(N^2) reference engine and this engine at the same small N: collisions per second."""
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-    from naive_md import NaiveMD
-
-    conf = random_configuration(n, phi, dim, seed=1, melt=5)
-    ref = NaiveMD(conf.positions, conf.velocities, conf.box)
-    t0 = time.process_time()
-    ref.run(collisions)
-    naive = collisions / (time.process_time() - t0)
-    eng = EventDrivenMD.from_configuration(conf)
-    eng.run(events=1000)
-    c0 = eng.n_collisions
-    t0 = time.process_time()
-    eng.run(events=1_000_000)
-    ours = (eng.n_collisions - c0) / (time.process_time() - t0)
-    return {"n": n, "dim": dim, "phi": phi, "naive_collisions_per_s": naive, "collisions_per_s": ours,
-            "ratio": ours / naive}
 
 
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--sizes", default="1000,10000,100000", help="comma-separated N (default 1e3,1e4,1e5)")
-    p.add_argument("--big", action="store_true", help="add N = 1e6")
-    p.add_argument("--phis", default="0.05,0.25,0.45")
+    p.add_argument("--quick", action="store_true", help="only the target rows")
     p.add_argument("--dims", default="2,3")
+    p.add_argument("--sizes", default=None, help="comma-separated N (default: the grid's, by dimension)")
+    p.add_argument("--phis", default=None, help="comma-separated packing fractions (default: the grid's)")
+    p.add_argument("--models", default="elastic,delta")
+    p.add_argument("--engines", default="lists,cells", help="engines to time (the ratio needs both)")
     p.add_argument("--repeats", type=int, default=3)
-    p.add_argument("--events", type=int, default=None, help="events per timed repeat (default max(1e6, 2N))")
-    p.add_argument("--no-targets", action="store_true", help="skip the extra target configurations")
-    p.add_argument("--json", default=None, help="write the results to this file")
+    p.add_argument("--events", type=int, default=None, help="events per timed repeat (default max(1e6, N))")
+    p.add_argument("--warm", type=float, default=20.0, help="warm-up events per particle (capped at 4e6)")
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--json", default=None, help="append the rows to this JSON file")
     a = p.parse_args(argv)
-    sizes = [int(float(x)) for x in a.sizes.split(",")] + ([1_000_000] if a.big else [])
-    phis = [float(x) for x in a.phis.split(",")]
     dims = [int(x) for x in a.dims.split(",")]
+    models = a.models.split(",")
+    engines = a.engines.split(",")
+    if a.quick:
+        grid = QUICK
+    else:
+        grid = []
+        for d in dims:
+            sizes = [int(float(x)) for x in a.sizes.split(",")] if a.sizes else SIZES[d]
+            phis = [float(x) for x in a.phis.split(",")] if a.phis else PHIS[d]
+            grid += [(d, n, phi, m) for phi in phis for n in sizes for m in models]
     t_start = time.perf_counter()
-    print(f"deltagas.md throughput, elastic, best of {a.repeats}; {platform.processor() or platform.machine()}, "
-          f"python {platform.python_version()}; CPU-time rates (one core), wall in brackets")
-    print(f"{'d':>2} {'phi':>5} {'N':>8} {'cells':>14} {'events/s':>10} {'coll/s':>10} {'(wall ev/s)':>12} "
-          f"{'stale':>6} {'cross':>6}")
+    print(f"deltagas.md throughput, best of {a.repeats}; {platform.processor() or platform.machine()}, "
+          f"python {platform.python_version()}; CPU-time rates (one core); 'other' = cores used by other "
+          f"processes meanwhile")
+    head = (f"{'d':>2} {'phi':>5} {'N':>8} {'model':>7} {'engine':>6} {'coll/s':>9} {'events/s':>9} "
+            f"{'stale':>6} {'exits':>6} {'cross':>6} {'other':>5} {'MB':>6} {'ratio':>6}")
+    print(head)
     rows = []
-    configs = [(d, n, phi) for d in dims for phi in phis for n in sizes]
-    if not a.no_targets:
-        for d, n, phi, _, _ in TARGETS:
-            if phi is not None and (d, n, phi) not in configs:
-                configs.append((d, n, phi))
-    for d, n, phi in configs:
-        r = measure(d, n, phi, a.repeats, a.events)
-        rows.append(r)
-        print(f"{d:>2} {phi:>5.2f} {n:>8d} {'x'.join(map(str, r['cells'])):>14} {r['events_per_s']:>10.3g} "
-              f"{r['collisions_per_s']:>10.3g} {r['events_per_s_wall']:>12.3g} {r['stale_fraction']:>6.2f} "
-              f"{r['crossing_fraction']:>6.2f}", flush=True)
-    base = baseline()
-    print(f"\nbaseline (same run): O(N^2) reference engine at N = {base['n']}, d = {base['dim']}, phi = {base['phi']}: "
-          f"{base['naive_collisions_per_s']:.3g} collisions/s; this engine {base['collisions_per_s']:.3g}/s "
-          f"(x{base['ratio']:.0f})")
-    print("\ntargets:")
-    for d, n, phi, q, v in TARGETS:
-        got = [r for r in rows if r["dim"] == d and r["n"] == n and (phi is None or r["phi"] == phi)]
-        for r in got:
-            val = r[f"{q}_per_s"]
-            print(f"  d={d} N={n} phi={r['phi']}: {q}/s = {val:.3g} (target {v:.3g}) "
-                  f"{'met' if val >= v else 'NOT met'}")
-    print(f"\ntotal {time.perf_counter() - t_start:.0f} s")
+    for d, n, phi, model in grid:
+        alpha = MODELS[model]
+        conf = random_configuration(n, phi, d, seed=a.seed, melt=2)
+        warm = min(a.warm, 4e6 / conf.n)
+        got = {}
+        for name in engines:
+            r = measure(conf, name, alpha, _delta(alpha, d), a.repeats, a.events, warm)
+            r.update({"dim": d, "n": conf.n, "phi": phi, "model": model, "alpha": alpha})
+            got[name] = r
+            rows.append(r)
+        for name, r in got.items():
+            ratio = (r["collisions_per_s"] / got["cells"]["collisions_per_s"]
+                     if "cells" in got and name != "cells" else math.nan)
+            r["ratio_to_cells"] = ratio
+            print(f"{d:>2} {phi:>5.2f} {conf.n:>8d} {model:>7} {name:>6} {r['collisions_per_s']:>9.3g} "
+                  f"{r['events_per_s']:>9.3g} {r['stale_per_collision']:>6.2f} {r['exits_per_collision']:>6.2f} "
+                  f"{r['crossings_per_collision']:>6.2f} {r['other_cores']:>5.2f} {r['bytes'] / 1e6:>6.0f} "
+                  f"{'' if math.isnan(ratio) else f'{ratio:6.2f}'}", flush=True)
+        del conf
+        gc.collect()
+    _targets(rows)
+    print(f"\npeak RSS {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e3:.0f} MB; "
+          f"total {time.perf_counter() - t_start:.0f} s")
     if a.json:
-        Path(a.json).write_text(json.dumps({"rows": rows, "baseline": base, "repeats": a.repeats,
-                                            "platform": platform.platform()}, indent=2))
-    return rows, base
+        path = Path(a.json)
+        old = json.loads(path.read_text())["rows"] if path.exists() else []
+        path.write_text(json.dumps({"rows": old + rows, "platform": platform.platform()}, indent=1))
+    return rows
+
+
+def _targets(rows):
+    def pick(d, n, phi, model, engine="lists"):
+        got = [r for r in rows if (r["dim"], r["phi"], r["model"], r["engine"]) == (d, phi, model, engine)
+               and abs(r["n"] - n) <= 0.01 * n]
+        return got[0] if got else None
+
+    lines = []
+    r = pick(3, 32_000, 0.25, "elastic")
+    if r:
+        lines.append(f"3D elastic N=32000 phi=0.25: {r['collisions_per_s']:.3g} collisions/s "
+                     f"(target {TARGET_COLL:.0e}) {'met' if r['collisions_per_s'] >= TARGET_COLL else 'NOT met'}")
+    r = pick(2, 100_000, 0.2, "delta")
+    if r:
+        lines.append(f"2D Delta-model N=1e5 phi=0.2: {r['collisions_per_s']:.3g} collisions/s "
+                     f"(target {TARGET_COLL:.0e}) {'met' if r['collisions_per_s'] >= TARGET_COLL else 'NOT met'}")
+    r4, r6 = pick(2, 10_000, 0.2, "delta"), pick(2, 1_000_000, 0.2, "delta")
+    if r4 and r6:
+        s = r4["collisions_per_s"] / r6["collisions_per_s"]
+        lines.append(f"2D Delta-model phi=0.2: N=1e6 is {s:.2f}x slower per collision than N=1e4 (target <= 1.5) "
+                     f"{'met' if s <= 1.5 else 'NOT met'}")
+    big = [r for r in rows if r["dim"] == 3 and r["n"] >= 990_000 and r["engine"] == "lists"]
+    for r in big:
+        lines.append(f"lists engine arrays at N=1e6, d=3, phi={r['phi']}: {r['bytes'] / 1e9:.2f} GB (target < 1) "
+                     f"{'met' if r['bytes'] < 1e9 else 'NOT met'}")
+    if lines:
+        print("\ntargets:\n  " + "\n  ".join(lines))
 
 
 if __name__ == "__main__":

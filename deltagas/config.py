@@ -115,6 +115,19 @@ DSMC_MIN_PER_CELL = 5
 # (tunables of the DSMC solver go here)
 
 # --- event-driven MD (deltagas.md) -----------------------------------------------------------------
+#: The event-driven engine: "lists" (neighbour lists with a shell, Paul's bucketed calendar, Morton-ordered
+#: storage) or "cells" (cell lists and a tournament tree; the earlier engine, kept as the benchmark baseline).
+MD_ENGINE = "lists"
+#: Neighbour-list radius r_list / sigma of the "lists" engine, by dimension: a particle leaves its shell
+#: (and rebuilds its list) after moving (r_list - sigma) / 2 from where the list was built.
+MD_SHELL = {2: 1.5, 3: 1.5}
+#: Calendar of the "lists" engine: "buckets" (Paul's O(1) queue) or "tree" (the tournament tree, for
+#: comparison); mean events per bucket and the time span of the bucket ring, in mean event times.
+MD_CALENDAR = "buckets"
+MD_CALENDAR_EVENTS_PER_BUCKET = 8.0
+MD_CALENDAR_HORIZON = 8.0
+#: Software prefetch of the next event's particle records (a hint: changes no number).
+MD_PREFETCH = True
 #: Smallest cell side of the MD cell lists, in units of sigma (>= 1: the 3^d neighbouring cells then hold
 #: every possible collision partner).
 MD_CELL_MIN = 1.0

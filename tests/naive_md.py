@@ -60,3 +60,39 @@ class NaiveMD:
 
     def kinetic_energy(self):
         return 0.5 * self.mass * float(np.sum(self.vel**2))
+
+
+def _image_diff(a, b, box):
+    d = a - b
+    return d - box * np.round(d / box)
+
+
+def shadow_check(dim, alpha, delta, collisions=None, events=None, n=50, phi=0.2, seed=11, engine="lists", **kw):
+    """Run an engine event by event; before each of its collisions let the all-pairs reference predict,
+    from the engine's current state, the next colliding pair, its time and every position at that time,
+    and compare.  Stops after ``collisions`` collisions or ``events`` events.  Returns the largest time
+    and position differences (relative to 1 + t and to sigma = 1) and the engine's counters; raises
+    AssertionError at the first collision of another pair."""
+    from deltagas.md import EventDrivenMD, random_configuration
+
+    conf = random_configuration(n, phi, dim, seed=seed, melt=3)
+    cap = collisions if collisions is not None else events
+    e = EventDrivenMD.from_configuration(conf, alpha=alpha, delta=delta, engine=engine, log_collisions=cap + 1,
+                                         **kw)
+    ref = NaiveMD(conf.positions, conf.velocities, conf.box, alpha, delta)
+    max_dt = max_dx = 0.0
+    while (collisions is None or e.n_collisions < collisions) and (events is None or e.n_events < events):
+        k = e.n_collisions
+        ref.pos[:] = e.positions
+        ref.vel[:] = e.velocities
+        t0 = e.time
+        dt, i, j = ref.next_collision()
+        while e.n_collisions == k:
+            e.run(events=1)
+        L = e.collision_log()
+        assert (int(L["i"][k]), int(L["j"][k])) == (min(i, j), max(i, j)), (k, L["i"][k], L["j"][k], i, j)
+        max_dt = max(max_dt, abs(L["t"][k] - (t0 + dt)) / (1.0 + abs(t0 + dt)))
+        x_ref = (ref.pos + ref.vel * dt) % ref.box
+        max_dx = max(max_dx, float(np.abs(_image_diff(e.positions, x_ref, ref.box)).max()))
+    c = e.counters
+    return {"max_dt": max_dt, "max_dx": max_dx, **c}

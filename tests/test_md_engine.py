@@ -1,5 +1,6 @@
-"""Event-driven MD engine: the collision rule, exact invariants, round-off robustness, the brute-force
-reference, the collapse guard, state round trips."""
+"""Event-driven MD engines (neighbour lists, the default, and cell lists): the collision rule, exact
+invariants, round-off robustness, the all-pairs reference (free-running, and event by event from a common
+state), the collapse guard, state round trips."""
 
 import math
 
@@ -8,16 +9,31 @@ import pytest
 
 from deltagas import config
 from deltagas.model import collide, energy_change
-from deltagas.md import EventDrivenMD, InelasticCollapseError, OverlapError, random_configuration
+from deltagas.md import (CellListMD, EventDrivenMD, InelasticCollapseError, NeighbourListMD, OverlapError,
+                         random_configuration)
 from deltagas.md import _kernels as K
-from naive_md import NaiveMD
+from naive_md import NaiveMD, shadow_check
 
 CASES = [(1.0, 0.0), (0.8, 0.3), (0.5, 1.0)]
+ENGINES = ["lists", "cells"]
+
+
+@pytest.fixture(params=ENGINES)
+def eng(request):
+    """One test body for both engines."""
+    return request.param
 
 
 def engine(n=200, phi=0.3, dim=2, alpha=1.0, delta=0.0, seed=1, melt=5, **kw):
     conf = random_configuration(n, phi, dim, seed=seed, melt=melt)
     return EventDrivenMD.from_configuration(conf, alpha=alpha, delta=delta, **kw)
+
+
+def run_collisions(e, n):
+    """Advance until at least n more collisions happened."""
+    target = e.n_collisions + n
+    while e.n_collisions < target:
+        e.run(events=max(100, 4 * (target - e.n_collisions)))
 
 
 # ------------------------------------------------------------------------------------ collision rule
@@ -41,13 +57,13 @@ def test_scalar_collision_rule_is_the_model_rule(dim, alpha, delta):
 
 
 @pytest.mark.parametrize("alpha,delta", CASES)
-def test_every_engine_collision_follows_the_rule_and_2_9(dim, alpha, delta):
+def test_every_engine_collision_follows_the_rule_and_2_9(dim, alpha, delta, eng):
     """The logged collisions of a run: post velocities = model.collide, dE = (2.9), sigma_hat from particle
     2 to particle 1 with g . sigma_hat < 0 before and alpha |g_n| + 2 Delta (separating) after."""
-    e = engine(150, 0.25, dim, alpha, delta, log_collisions=3000)
-    e.run(events=6000)
+    e = engine(150, 0.25, dim, alpha, delta, log_collisions=2000, engine=eng)
+    run_collisions(e, 2000)
     L = e.collision_log()
-    assert L["t"].size >= 1000
+    assert L["t"].size == 2000
     v1, v2, s = L["v1"], L["v2"], L["sigma_hat"]
     w1, w2 = collide(v1, v2, s, alpha, delta)
     np.testing.assert_allclose(L["v1p"], w1, rtol=0, atol=1e-12)
@@ -63,8 +79,8 @@ def test_every_engine_collision_follows_the_rule_and_2_9(dim, alpha, delta):
 
 # ------------------------------------------------------------------------------------ invariants
 @pytest.mark.parametrize("alpha,delta", CASES)
-def test_momentum_conserved_energy_balance_exact(dim, alpha, delta):
-    e = engine(300, 0.3, dim, alpha, delta)
+def test_momentum_conserved_energy_balance_exact(dim, alpha, delta, eng):
+    e = engine(300, 0.3, dim, alpha, delta, engine=eng)
     p0 = e.momentum()
     k0 = e.kinetic_energy()
     de0 = e.energy_change
@@ -78,23 +94,22 @@ def test_momentum_conserved_energy_balance_exact(dim, alpha, delta):
         assert abs(e.energy_change) < 1e-12 * k0
 
 
-def test_no_overlaps_and_the_switchable_check(dim):
-    e = engine(400, 0.45 if dim == 2 else 0.4, dim, 0.9, 0.2, check_overlaps=True)
-    e.run(events=100_000)
+def test_no_overlaps_and_the_switchable_check(dim, eng):
+    e = engine(400, 0.45 if dim == 2 else 0.4, dim, 0.9, 0.2, check_overlaps=True, engine=eng)
+    run_collisions(e, 40_000)
     r, _, _ = e.min_distance()
     assert r >= 1 - 1e-10 and e.min_contact >= 1 - 1e-10
-    assert e.counters["collisions"] > 30_000
 
 
 @pytest.mark.slow
-def test_no_overlaps_after_a_million_events(dim):
-    e = engine(2000, 0.45, dim, 0.8, 0.1, check_overlaps=True)
+def test_no_overlaps_after_a_million_events(dim, eng):
+    e = engine(2000, 0.45, dim, 0.8, 0.1, check_overlaps=True, engine=eng)
     e.run(events=1_000_000)
     assert e.min_distance()[0] >= 1 - 1e-10 and e.min_contact >= 1 - 1e-10
 
 
-def test_overlap_check_catches_an_overlap():
-    e = engine(100, 0.2, 2, check_overlaps=True)
+def test_overlap_check_catches_an_overlap(eng):
+    e = engine(100, 0.2, 2, check_overlaps=True, engine=eng)
     e.R[1, :2] = e.R[0, :2] + [0.5, 0.0]  # corrupt the state behind the engine's back
     e.rebuild()
     with pytest.raises(OverlapError, match="particles 0 and 1"):
@@ -103,30 +118,35 @@ def test_overlap_check_catches_an_overlap():
         e.run(events=10)
 
 
-def test_overlapping_approaching_pair_collides_at_once():
+def test_overlapping_approaching_pair_collides_at_once(eng):
     """The defined behaviour at a round-off overlap: approaching -> collide now; receding -> left alone."""
     box = 10.0
     pos = np.array([[2.0, 2.0], [2.0 + 1 - 1e-12, 2.0]])
-    e = EventDrivenMD(pos, [[1.0, 0.0], [-1.0, 0.0]], box, log_collisions=4)
-    assert e.E[0, K.E_T1] == 0.0 and e.E[1, K.E_T1] == 0.0
+    e = EventDrivenMD(pos, [[1.0, 0.0], [-1.0, 0.0]], box, log_collisions=4, engine=eng)
+    assert np.all(e._predicted_collisions() == 0.0)
     e.run(events=1)
     assert e.n_collisions == 1 and e.collision_log()["t"][0] == 0.0
-    e2 = EventDrivenMD(pos, [[-1.0, 0.0], [1.0, 0.0]], box)
-    assert e2.E[:, K.E_T1].min() == pytest.approx(4.0)  # only through the periodic image, after 4 time units
+    # the lists engine with a shell of 9.5 sigma lists the image 9 sigma away (and its partner itself)
+    e2 = EventDrivenMD(pos, [[-1.0, 0.0], [1.0, 0.0]], box, engine=eng, **({"shell": 9.5} if eng == "lists" else {}))
+    assert e2._predicted_collisions().min() == pytest.approx(4.0)  # only through the periodic image, at t = 4
     e2.run(3.9)
     assert e2.n_collisions == 0
+    e2.run(0.2)
+    assert e2.n_collisions == 1
 
 
 # ------------------------------------------------------------------------------------ brute force
 @pytest.mark.parametrize("alpha,delta", [(1.0, 0.0), (0.7, 0.4)])
 @pytest.mark.parametrize("ncells", [None, 2, 1])
-def test_same_event_sequence_as_the_brute_force_engine(dim, alpha, delta, ncells):
-    """~50 particles: the cell-list engine and the all-pairs all-images engine collide the same pairs at the
-    same times (to round-off, which chaos amplifies slowly); with 2 or 1 cells per axis the stencil visits
-    a cell several times with different image shifts."""
+def test_same_event_sequence_as_the_brute_force_engine(dim, alpha, delta, ncells, eng):
+    """~50 particles, free-running: the engine and the all-pairs all-images engine collide the same pairs at
+    the same times (to round-off, which chaos amplifies slowly); with 2 or 1 cells per axis the stencil
+    visits a cell several times with different image shifts (and a neighbour list holds several images of
+    one partner)."""
     conf = random_configuration(50, 0.2, dim, seed=11, melt=3)
     cell_min = 1.0 if ncells is None else conf.box[0] / (ncells + 0.5)
-    e = EventDrivenMD.from_configuration(conf, alpha=alpha, delta=delta, log_collisions=300, cell_min=cell_min)
+    e = EventDrivenMD.from_configuration(conf, alpha=alpha, delta=delta, log_collisions=300, cell_min=cell_min,
+                                         engine=eng)
     assert ncells is None and e.nc[:dim].min() >= 3 or np.all(e.nc[:dim] == ncells)
     ref = NaiveMD(conf.positions, conf.velocities, conf.box, alpha, delta).run(300)
     while e.n_collisions < 300:
@@ -138,40 +158,60 @@ def test_same_event_sequence_as_the_brute_force_engine(dim, alpha, delta, ncells
 
 
 # ------------------------------------------------------------------------------------ collapse guard
-def _three_in_a_row(alpha, delta):
+def _three_in_a_row(alpha, delta, eng=None):
     pos = [[5.0, 5.0], [6.5, 5.0], [8.0, 5.0]]
     vel = [[1.0, 0.0], [0.0, 0.0], [-1.0, 0.0]]
-    return EventDrivenMD(pos, vel, 20.0, alpha=alpha, delta=delta)
+    return EventDrivenMD(pos, vel, 20.0, alpha=alpha, delta=delta, engine=eng)
 
 
-def test_inelastic_collapse_is_caught_with_a_clear_error():
+def test_inelastic_collapse_is_caught_with_a_clear_error(eng):
     """Three disks in a row with alpha below 7 - 4 sqrt(3) collapse (infinitely many collisions in finite
     time) when Delta = 0."""
-    e = _three_in_a_row(0.05, 0.0)
+    e = _three_in_a_row(0.05, 0.0, eng)
     with pytest.raises(InelasticCollapseError, match="inelastic collapse"):
         e.run(10.0)
     assert e.n_collisions >= config.MD_COLLAPSE_COUNT
 
 
-def test_delta_prevents_collapse():
-    e = _three_in_a_row(0.05, 0.05)
+def test_delta_prevents_collapse(eng):
+    e = _three_in_a_row(0.05, 0.05, eng)
     e.run(10.0)
     assert 0 < e.n_collisions < 50 and e.time == pytest.approx(10.0)
 
 
 # ------------------------------------------------------------------------------------ state, time, input
-def test_state_round_trip_continues_bit_for_bit(dim):
-    a = engine(200, 0.3, dim, 0.8, 0.2)
+def test_state_round_trip_continues_bit_for_bit(dim, eng):
+    a = engine(200, 0.3, dim, 0.8, 0.2, engine=eng)
     a.run(3.0)
     b = EventDrivenMD.from_state(a.state())
+    assert type(b) is type(a)
     a.run(5.0)
     b.run(5.0)
-    for k in EventDrivenMD._STATE_ARRAYS:
-        assert np.array_equal(getattr(a, k), getattr(b, k)), k
+    sa, sb = a.state(), b.state()
+    assert sa.keys() == sb.keys()
+    for k in sa:
+        assert np.array_equal(sa[k], sb[k]), k
 
 
-def test_clock_renormalisation_keeps_absolute_time():
-    e = engine(100, 0.2, 2)
+def test_engine_choice_and_old_states():
+    """engine= picks the class (default config.MD_ENGINE); a state without an engine code (written before
+    there were two engines) is a cell engine's; a state of one engine cannot build the other."""
+    conf = random_configuration(60, 0.2, 2, seed=2, melt=1)
+    assert type(EventDrivenMD.from_configuration(conf)) is {"lists": NeighbourListMD, "cells": CellListMD}[
+        config.MD_ENGINE]
+    c = EventDrivenMD.from_configuration(conf, engine="cells")
+    assert type(c) is CellListMD and isinstance(c, EventDrivenMD)
+    st = c.state()
+    del st["engine"]
+    assert type(EventDrivenMD.from_state(st)) is CellListMD
+    with pytest.raises(ValueError, match="engine"):
+        NeighbourListMD.from_state(c.state())
+    with pytest.raises(ValueError, match="engine"):
+        EventDrivenMD.from_configuration(conf, engine="verlet")
+
+
+def test_clock_renormalisation_keeps_absolute_time(eng):
+    e = engine(100, 0.2, 2, engine=eng)
     for _ in range(500):
         e.run(0.01)
     assert e.time == pytest.approx(5.0, rel=0, abs=1e-12)
@@ -179,18 +219,21 @@ def test_clock_renormalisation_keeps_absolute_time():
     assert e.counters["renormalisations"] >= 500
 
 
-def test_unwrapped_positions_follow_free_flight():
+def test_unwrapped_positions_follow_free_flight(eng):
     pos = np.array([[1.0, 1.0], [5.0, 2.5]])
     vel = np.array([[3.0, -0.5], [0.0, 0.0]])
-    e = EventDrivenMD(pos, vel, [7.0, 8.0])
+    e = EventDrivenMD(pos, vel, [7.0, 8.0], engine=eng)
     e.run(10.0)  # particle 0 wraps four times in x and once in y, never closer than 1.5 to particle 1 in y
     np.testing.assert_allclose(e.unwrapped_positions()[0], pos[0] + 10.0 * vel[0], atol=1e-12)
     assert np.all((e.positions >= 0) & (e.positions < e.box))
+    np.testing.assert_allclose(e.positions + e.images * e.box, e.unwrapped_positions(), rtol=0, atol=1e-12)
     assert e.n_collisions == 0
 
 
 @pytest.mark.parametrize("kw,name", [
     (dict(box=1.5), "box"), (dict(alpha=0.0), "alpha"), (dict(delta=-1.0), "delta"), (dict(sigma=0.0), "sigma"),
+    (dict(engine="lists", shell=1.0), "shell"), (dict(engine="lists", calendar="heap"), "calendar"),
+    (dict(engine="lists", bucket_events=0.0), "bucket_events"), (dict(engine="cells", cell_min=0.5), "cell_min"),
 ])
 def test_bad_input_names_the_parameter(kw, name):
     base = dict(positions=[[1.0, 1.0], [3.0, 3.0]], velocities=[[0.0, 0.0], [1.0, 0.0]], box=10.0)
@@ -202,3 +245,22 @@ def test_bad_input_names_the_parameter(kw, name):
 def test_overlapping_input_is_rejected():
     with pytest.raises(ValueError, match="overlap"):
         EventDrivenMD([[1.0, 1.0], [1.5, 1.0]], [[0.0, 0.0], [0.0, 0.0]], 10.0)
+
+
+# ------------------------------------------------------------------------------------ event by event
+@pytest.mark.parametrize("alpha,delta", [(1.0, 0.0), (0.7, 0.4)])
+def test_every_event_is_the_next_collision_of_the_all_pairs_reference(dim, alpha, delta):
+    """From the engine's own state before each collision, the all-pairs all-images reference predicts the
+    next colliding pair and time: the engine must collide that pair at that time (to round-off) and with
+    the positions the reference streams to (two free-running codes separate exponentially; this checks
+    every event of an arbitrarily long run).  Short version; 1e5 events with --slow."""
+    r = shadow_check(dim, alpha, delta, collisions=400 if dim == 3 else 800)
+    assert r["collisions"] >= 400 and r["exits"] > r["collisions"] // 2
+    assert r["max_dt"] < 1e-10 and r["max_dx"] < 1e-10
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("alpha,delta", [(1.0, 0.0), (0.9, 0.1), (0.7, 0.4)])
+def test_every_event_of_1e5_is_the_next_collision_of_the_all_pairs_reference(dim, alpha, delta):
+    r = shadow_check(dim, alpha, delta, events=100_000, n=30)
+    assert r["events"] >= 100_000 and r["max_dt"] < 1e-10 and r["max_dx"] < 1e-10

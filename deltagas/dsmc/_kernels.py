@@ -39,14 +39,11 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
-from llvmlite import ir
-from numba import njit, prange, types
-from numba.core import cgutils
-from numba.extending import intrinsic
+from numba import njit, prange
 
 from .. import config
+from .._prefetch import prefetch as _prefetch
 from .._rng import hash4, mix64, normal_pair
 
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
@@ -73,30 +70,6 @@ N_ACC = 6
 
 
 # ------------------------------------------------------------------------------------ primitives
-@intrinsic
-def _prefetch(typingctx, arr, idx):
-    """Software prefetch (read, high locality) of ``arr[idx]`` of a 1-d array; a hint, never a load."""
-    sig = types.void(arr, idx)
-
-    def codegen(context, builder, signature, args):
-        aryty, _ = signature.args
-        ary = context.make_array(aryty)(context, builder, args[0])
-        ptr = cgutils.get_item_pointer(context, builder, aryty, ary, [args[1]], wraparound=False)
-        i8p = ir.IntType(8).as_pointer()
-        fnty = ir.FunctionType(ir.VoidType(), [i8p, ir.IntType(32), ir.IntType(32), ir.IntType(32)])
-        fn = cgutils.get_or_insert_function(builder.module, fnty, "llvm.prefetch.p0i8")
-        i32 = ir.IntType(32)
-        builder.call(fn, [builder.bitcast(ptr, i8p), ir.Constant(i32, 0), ir.Constant(i32, 3), ir.Constant(i32, 1)])
-        return context.get_dummy_value()
-
-    return sig, codegen
-
-
-if numba.config.DISABLE_JIT:  # pure-Python runs (coverage): an intrinsic cannot run there; a hint may vanish
-    def _prefetch(arr, idx):  # noqa: F811
-        """No-op stand-in of the prefetch hint under NUMBA_DISABLE_JIT=1."""
-
-
 @njit(cache=True, inline="always")
 def stream_uniform(base, k):
     """Uniform in [0, 1): output ``k`` of the SplitMix64 stream started at ``base`` (53 bits)."""

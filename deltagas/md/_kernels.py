@@ -160,6 +160,13 @@ def tree_build(T, E, n):
     for i in range(P):
         T[P + i, 1] = i
         T[P + i, 0] = min(E[i, E_T1], E[i, E_TX]) if i < n else INF
+    tree_fill(T)
+
+
+@njit(inline="always")
+def tree_fill(T):
+    """The internal nodes of the tournament tree from its leaves ``T[P:]``."""
+    P = T.shape[0] // 2
     for k in range(P - 1, 0, -1):
         lft = 2 * k
         if T[lft, 0] <= T[lft + 1, 0]:
@@ -193,29 +200,35 @@ def cell_remove(i, head, nxt, I):
         I[q, I_PRV] = p
 
 
+@njit(inline="always")
+def wrap_and_bin(i, R, I, box, clen, nc):
+    """Wrap particle i's position into the box (counting images), store its cell coordinates and return
+    its linear cell index (cells of side ``clen``)."""
+    for a in range(3):
+        L = box[a]
+        x = R[i, a]
+        s = math.floor(x / L)
+        if s != 0.0:
+            R[i, a] = x - s * L
+            I[i, I_IX + a] += np.int32(s)
+        if R[i, a] >= L:  # x - floor(x/L) L can round up to L
+            R[i, a] -= L
+            I[i, I_IX + a] += 1
+        c = np.int64(math.floor(R[i, a] / clen[a]))
+        if c >= nc[a]:
+            c = nc[a] - 1
+        if c < 0:
+            c = 0
+        I[i, I_CX + a] = c
+    return I[i, I_CX] + nc[0] * (I[i, I_CY] + nc[1] * I[i, I_CZ])
+
+
 @njit(**_JIT)
 def build_cells(R, I, head, nxt, box, clen, nc):
     """Wrap positions into the box (counting images) and fill the cell lists."""
-    n = R.shape[0]
     head[:] = -1
-    for i in range(n):
-        for a in range(3):
-            L = box[a]
-            x = R[i, a]
-            s = math.floor(x / L)
-            if s != 0.0:
-                R[i, a] = x - s * L
-                I[i, I_IX + a] += np.int32(s)
-            if R[i, a] >= L:  # x - floor(x/L) L can round up to L
-                R[i, a] -= L
-                I[i, I_IX + a] += 1
-            c = np.int64(math.floor(R[i, a] / clen[a]))
-            if c >= nc[a]:
-                c = nc[a] - 1
-            if c < 0:
-                c = 0
-            I[i, I_CX + a] = c
-        cell_insert(i, I[i, I_CX] + nc[0] * (I[i, I_CY] + nc[1] * I[i, I_CZ]), head, nxt, I)
+    for i in range(R.shape[0]):
+        cell_insert(i, wrap_and_bin(i, R, I, box, clen, nc), head, nxt, I)
 
 
 # ----------------------------------------------------------------------------------- collision rule
@@ -247,6 +260,118 @@ def collide_scalar(v1, v2, s, alpha, delta, mass):
     return v1p, v2p, 0.5 * mass * (e1 - e0)
 
 
+@njit(inline="always")
+def record_pair(S, I, i, j):
+    """Remember the pair (original numbers, lower storage slot first) behind a stop (collapse, overlap)."""
+    lo = i if i < j else j
+    hi = j if i < j else i
+    S[S_BAD_I] = I[lo, I_ID]
+    S[S_BAD_J] = I[hi, I_ID]
+
+
+@njit(inline="always")
+def collapse_guard(p, t, A, tcol, I, tau, ncollapse):
+    """Inelastic-collapse guard at a collision of particle p at time t: ``A[p, tcol]`` holds the time of
+    its previous collision, ``I[p, I_FAST]`` the collisions in a row each within ``tau`` of the previous
+    one.  True when that count reaches ``ncollapse``."""
+    fast = False
+    if t - A[p, tcol] < tau:
+        I[p, I_FAST] += 1
+        fast = I[p, I_FAST] >= ncollapse
+    else:
+        I[p, I_FAST] = 0
+    A[p, tcol] = t
+    return fast
+
+
+@njit(inline="always")
+def collide_pair(i, j, t, R, I, Lx, Ly, Lz, alpha, delta, sigma, mass, F, S, log):
+    """The collision (2.7)-(2.8) of particles i and j, both synced to t, with every collisional observable
+    (virial tensor, energy change (2.9), sum of |g_n|, smallest contact distance, the log).  Shared by both
+    engines.
+
+    The geometry is evaluated in the canonical form of :func:`_pair_geometry` (lower storage slot first)
+    with the nearest periodic image (the colliding one: boxes are longer than 2 sigma).  Returns |r_12|, or
+    -1 if the pair is found receding (a grazing contact reached by round-off: no collision, counted in
+    ``S[S_GRAZE]``); the caller re-predicts both particles either way.  Collision counters are the caller's."""
+    lo = i if i < j else j
+    hi = j if i < j else i
+    ex = R[lo, X] - R[hi, X]
+    ey = R[lo, Y] - R[hi, Y]
+    ez = R[lo, Z] - R[hi, Z]
+    sx = Lx * math.floor(ex / Lx + 0.5)
+    sy = Ly * math.floor(ey / Ly + 0.5)
+    sz = Lz * math.floor(ez / Lz + 0.5)
+    dx, dy, dz, gx, gy, gz = _pair_geometry(R, lo, hi, t, sx, sy, sz)
+    b = dx * gx + dy * gy + dz * gz
+    if b >= 0.0:
+        S[S_GRAZE] += 1
+        return -1.0
+    S[S_COLL] += 1
+    r = math.sqrt(dx * dx + dy * dy + dz * dz)
+    if r < F[F_MINR] * sigma:
+        F[F_MINR] = r / sigma
+    nxh = dx / r  # sigma_hat: from hi's centre to lo's centre
+    nyh = dy / r
+    nzh = dz / r
+    gn = b / r  # g . sigma_hat < 0
+    kk = kick(gn, alpha, delta)  # (2.7): v_lo' = v_lo + kk sigma_hat
+    v1x = R[lo, VX]
+    v1y = R[lo, VY]
+    v1z = R[lo, VZ]
+    v2x = R[hi, VX]
+    v2y = R[hi, VY]
+    v2z = R[hi, VZ]
+    e0 = v1x * v1x + v1y * v1y + v1z * v1z + v2x * v2x + v2y * v2y + v2z * v2z
+    R[lo, VX] = v1x + kk * nxh
+    R[lo, VY] = v1y + kk * nyh
+    R[lo, VZ] = v1z + kk * nzh
+    R[hi, VX] = v2x - kk * nxh  # (2.8)
+    R[hi, VY] = v2y - kk * nyh
+    R[hi, VZ] = v2z - kk * nzh
+    e1 = (R[lo, VX] ** 2 + R[lo, VY] ** 2 + R[lo, VZ] ** 2
+          + R[hi, VX] ** 2 + R[hi, VY] ** 2 + R[hi, VZ] ** 2)
+    de = 0.5 * mass * (e1 - e0)  # (2.9), as it happened in floating point
+    F[F_DE] += de
+    F[F_GN] -= gn
+    # collision virial sum m dv_lo,a r_b (the momentum carried across contact)
+    mk = mass * kk
+    F[F_W + 0] += mk * nxh * dx
+    F[F_W + 1] += mk * nxh * dy
+    F[F_W + 2] += mk * nxh * dz
+    F[F_W + 3] += mk * nyh * dx
+    F[F_W + 4] += mk * nyh * dy
+    F[F_W + 5] += mk * nyh * dz
+    F[F_W + 6] += mk * nzh * dx
+    F[F_W + 7] += mk * nzh * dy
+    F[F_W + 8] += mk * nzh * dz
+    nl = S[S_NLOG]
+    if nl < log.shape[0]:  # described with particle 1 the lower original number
+        sw = I[lo, I_ID] > I[hi, I_ID]
+        sg = -1.0 if sw else 1.0
+        log[nl, LOG_T] = F[F_ORIGIN] + t
+        log[nl, LOG_V1 + 0] = v2x if sw else v1x
+        log[nl, LOG_V1 + 1] = v2y if sw else v1y
+        log[nl, LOG_V1 + 2] = v2z if sw else v1z
+        log[nl, LOG_V2 + 0] = v1x if sw else v2x
+        log[nl, LOG_V2 + 1] = v1y if sw else v2y
+        log[nl, LOG_V2 + 2] = v1z if sw else v2z
+        log[nl, LOG_S + 0] = sg * nxh
+        log[nl, LOG_S + 1] = sg * nyh
+        log[nl, LOG_S + 2] = sg * nzh
+        p1 = hi if sw else lo
+        p2 = lo if sw else hi
+        for a in range(3):
+            log[nl, LOG_V1P + a] = R[p1, VX + a]
+            log[nl, LOG_V2P + a] = R[p2, VX + a]
+        log[nl, LOG_DE] = de
+        log[nl, LOG_R] = r
+        log[nl, LOG_I] = I[p1, I_ID]
+        log[nl, LOG_J] = I[p2, I_ID]
+        S[S_NLOG] = nl + 1
+    return r
+
+
 # ----------------------------------------------------------------------------------- predictions
 @njit(inline="always")
 def _pair_geometry(R, lo, hi, t, sx, sy, sz):
@@ -270,15 +395,15 @@ WCAP = 64  # partners gathered before they are evaluated (any value >= 1 works: 
 
 
 @njit(inline="always")
-def _flush(m, t, px, py, pz, ux, uy, uz, W, J, sig2, b1t, b1j, b2t, b2j, minc):
-    """Contact times of particle i (synced to t: position p, velocity u) with the m gathered partners, merged
-    into the two slots.
+def contact_times(m, t, px, py, pz, ux, uy, uz, W, sig2):
+    """Contact times of particle i (synced to t: position p, velocity u) with the m partners gathered in
+    ``W`` (rows W_X ... W_SZ), into ``W[W_TC]`` (relative to t), and r^2 - sigma^2 into ``W[W_C]``.
 
     The geometry is that of :func:`_pair_geometry` from i's side: r = (p - q) - S, g = u - v_j.  Seen from
     j's side the same numbers come out negated bit for bit (IEEE rounding is symmetric: a - b == -(b - a)),
     so b = r . g, c = r . r - sigma^2 and g . g are identical whichever particle scans (and, for a synced
-    particle, x + v * 0 == x, so its stored position can be used as is).  The first loop is branch-free
-    (the compiler may vectorise it); the second keeps the two earliest."""
+    particle, x + v * 0 == x, so its stored position can be used as is).  Branch-free: the compiler may
+    vectorise it.  Shared by both engines."""
     for q in range(m):
         thj = t - W[W_TL, q]
         dx = (px - (W[W_X, q] + W[W_VX, q] * thj)) - W[W_SX, q]
@@ -296,6 +421,13 @@ def _flush(m, t, px, py, pz, ux, uy, uz, W, J, sig2, b1t, b1j, b2t, b2j, minc):
         root = c / (-b + math.sqrt(max(disc, 0.0)))
         W[W_TC, q] = INF if (b >= 0.0) | (disc <= 0.0) else (0.0 if c <= 0.0 else root)
         W[W_C, q] = c
+
+
+@njit(inline="always")
+def _flush(m, t, px, py, pz, ux, uy, uz, W, J, sig2, b1t, b1j, b2t, b2j, minc):
+    """Contact times of particle i (synced to t) with the m gathered partners (:func:`contact_times`), merged
+    into the two slots (the two earliest are kept)."""
+    contact_times(m, t, px, py, pz, ux, uy, uz, W, sig2)
     for q in range(m):
         tt = t + W[W_TC, q]
         if tt < b2t:  # sorted insertion into the two slots (slot 2 bounds everything not kept)
@@ -478,21 +610,20 @@ def init_events(R, E, I, head, nxt, box, clen, nc, offs, T, par, ipar, F):
     tree_build(T, E, n)
 
 
-@njit(**_JIT)
-def renormalise(t, R, E, T, F, S):
-    """Stream every particle to time t, then shift the clock so that t becomes 0 (Kahan-summed origin)."""
-    n = R.shape[0]
-    for i in range(n):
+@njit(inline="always")
+def stream_all(R, t):
+    """Stream every particle to time t and make t the new clock origin of its record (t_loc = 0)."""
+    for i in range(R.shape[0]):
         dt = t - R[i, TL]
         R[i, X] += R[i, VX] * dt
         R[i, Y] += R[i, VY] * dt
         R[i, Z] += R[i, VZ] * dt
         R[i, TL] = 0.0
-        R[i, TC] -= t
-        E[i, E_T1] -= t
-        E[i, E_T2] -= t
-        E[i, E_TX] -= t
-    tree_build(T, E, n)
+
+
+@njit(inline="always")
+def shift_origin(t, F, S):
+    """Move the clock origin to clock time t (Kahan-summed absolute origin) and reset the clock to 0."""
     y = t - F[F_ORIGIN_C]
     s = F[F_ORIGIN] + y
     F[F_ORIGIN_C] = (s - F[F_ORIGIN]) - y
@@ -500,6 +631,20 @@ def renormalise(t, R, E, T, F, S):
     F[F_T] = 0.0
     S[S_RENORM] += 1
     S[S_SINCE] = 0
+
+
+@njit(**_JIT)
+def renormalise(t, R, E, T, F, S):
+    """Stream every particle to time t, then shift the clock so that t becomes 0 (Kahan-summed origin)."""
+    n = R.shape[0]
+    stream_all(R, t)
+    for i in range(n):
+        R[i, TC] -= t
+        E[i, E_T1] -= t
+        E[i, E_T2] -= t
+        E[i, E_TX] -= t
+    tree_build(T, E, n)
+    shift_origin(t, F, S)
 
 
 @njit(**_JIT)
@@ -556,7 +701,6 @@ def run_events(R, E, I, head, nxt, T, box, clen, nc, offs, layers, par, ipar, F,
     nlayer = layers.shape[1]
     W = np.empty((NW, WCAP))  # scan workspace (allocated once per call)
     J = np.empty(WCAP, dtype=np.int64)
-    logcap = log.shape[0]
     Lx = box[0]
     Ly = box[1]
     Lz = box[2]
@@ -599,107 +743,25 @@ def run_events(R, E, I, head, nxt, T, box, clen, nc, offs, layers, par, ipar, F,
                 # ---------------------------------------------------------------- collision (2.7)-(2.8)
                 _sync(R, i, t)
                 _sync(R, j, t)
-                lo = i if i < j else j
-                hi = j if i < j else i
-                # the colliding image is the nearest one (boxes are longer than 2 sigma)
-                ex = R[lo, X] - R[hi, X]
-                ey = R[lo, Y] - R[hi, Y]
-                ez = R[lo, Z] - R[hi, Z]
-                sx = Lx * math.floor(ex / Lx + 0.5)
-                sy = Ly * math.floor(ey / Ly + 0.5)
-                sz = Lz * math.floor(ez / Lz + 0.5)
-                dx, dy, dz, gx, gy, gz = _pair_geometry(R, lo, hi, t, sx, sy, sz)
-                b = dx * gx + dy * gy + dz * gz
-                if b >= 0.0:
+                r = collide_pair(i, j, t, R, I, Lx, Ly, Lz, alpha, delta, sigma, mass, F, S, log)
+                if r < 0.0:
                     # grazing contact reached receding (round-off): no collision, re-predict both
-                    S[S_GRAZE] += 1
                     predict_full(i, t, R, E, I, head, nxt, box, clen, nc, offs, all_rows, T, sig2, F, check, W, J)
                     predict_full(j, t, R, E, I, head, nxt, box, clen, nc, offs, all_rows, T, sig2, F, check, W, J)
                 else:
-                    S[S_COLL] += 1
-                    r = math.sqrt(dx * dx + dy * dy + dz * dz)
-                    if r < F[F_MINR] * sigma:
-                        F[F_MINR] = r / sigma
-                    nxh = dx / r  # sigma_hat: from hi's centre to lo's centre
-                    nyh = dy / r
-                    nzh = dz / r
-                    gn = b / r  # g . sigma_hat < 0
-                    kk = kick(gn, alpha, delta)  # (2.7): v_lo' = v_lo + kk sigma_hat
-                    v1x = R[lo, VX]
-                    v1y = R[lo, VY]
-                    v1z = R[lo, VZ]
-                    v2x = R[hi, VX]
-                    v2y = R[hi, VY]
-                    v2z = R[hi, VZ]
-                    e0 = v1x * v1x + v1y * v1y + v1z * v1z + v2x * v2x + v2y * v2y + v2z * v2z
-                    R[lo, VX] = v1x + kk * nxh
-                    R[lo, VY] = v1y + kk * nyh
-                    R[lo, VZ] = v1z + kk * nzh
-                    R[hi, VX] = v2x - kk * nxh  # (2.8)
-                    R[hi, VY] = v2y - kk * nyh
-                    R[hi, VZ] = v2z - kk * nzh
-                    e1 = (R[lo, VX] ** 2 + R[lo, VY] ** 2 + R[lo, VZ] ** 2
-                          + R[hi, VX] ** 2 + R[hi, VY] ** 2 + R[hi, VZ] ** 2)
-                    de = 0.5 * mass * (e1 - e0)
-                    F[F_DE] += de
-                    F[F_GN] -= gn
-                    # collision virial sum m dv_lo,a r_b (the momentum carried across contact)
-                    mk = mass * kk
-                    F[F_W + 0] += mk * nxh * dx
-                    F[F_W + 1] += mk * nxh * dy
-                    F[F_W + 2] += mk * nxh * dz
-                    F[F_W + 3] += mk * nyh * dx
-                    F[F_W + 4] += mk * nyh * dy
-                    F[F_W + 5] += mk * nyh * dz
-                    F[F_W + 6] += mk * nzh * dx
-                    F[F_W + 7] += mk * nzh * dy
-                    F[F_W + 8] += mk * nzh * dz
-                    nl = S[S_NLOG]
-                    if nl < logcap:  # described with particle 1 the lower original number
-                        sw = I[lo, I_ID] > I[hi, I_ID]
-                        sg = -1.0 if sw else 1.0
-                        log[nl, LOG_T] = F[F_ORIGIN] + t
-                        log[nl, LOG_V1 + 0] = v2x if sw else v1x
-                        log[nl, LOG_V1 + 1] = v2y if sw else v1y
-                        log[nl, LOG_V1 + 2] = v2z if sw else v1z
-                        log[nl, LOG_V2 + 0] = v1x if sw else v2x
-                        log[nl, LOG_V2 + 1] = v1y if sw else v2y
-                        log[nl, LOG_V2 + 2] = v1z if sw else v2z
-                        log[nl, LOG_S + 0] = sg * nxh
-                        log[nl, LOG_S + 1] = sg * nyh
-                        log[nl, LOG_S + 2] = sg * nzh
-                        p1 = hi if sw else lo
-                        p2 = lo if sw else hi
-                        for a in range(3):
-                            log[nl, LOG_V1P + a] = R[p1, VX + a]
-                            log[nl, LOG_V2P + a] = R[p2, VX + a]
-                        log[nl, LOG_DE] = de
-                        log[nl, LOG_R] = r
-                        log[nl, LOG_I] = I[p1, I_ID]
-                        log[nl, LOG_J] = I[p2, I_ID]
-                        S[S_NLOG] = nl + 1
                     I[i, I_COUNT] += 1
                     I[j, I_COUNT] += 1
                     # inelastic-collapse guard: many collisions of one particle in vanishing time
-                    collapsed = False
-                    for p in (i, j):
-                        if t - R[p, TC] < tau:
-                            I[p, I_FAST] += 1
-                            if I[p, I_FAST] >= ncollapse:
-                                collapsed = True
-                        else:
-                            I[p, I_FAST] = 0
-                        R[p, TC] = t
+                    ci = collapse_guard(i, t, R, TC, I, tau, ncollapse)
+                    cj = collapse_guard(j, t, R, TC, I, tau, ncollapse)
                     if check and r * r - sig2 < -tol * sig2:
                         status = ST_OVERLAP
-                        S[S_BAD_I] = I[lo, I_ID]
-                        S[S_BAD_J] = I[hi, I_ID]
+                        record_pair(S, I, i, j)
                     predict_full(i, t, R, E, I, head, nxt, box, clen, nc, offs, all_rows, T, sig2, F, check, W, J)
                     predict_full(j, t, R, E, I, head, nxt, box, clen, nc, offs, all_rows, T, sig2, F, check, W, J)
-                    if collapsed:
+                    if ci or cj:
                         status = ST_COLLAPSE
-                        S[S_BAD_I] = I[lo, I_ID]
-                        S[S_BAD_J] = I[hi, I_ID]
+                        record_pair(S, I, i, j)
                         break
                     if status == ST_OVERLAP:
                         break
@@ -769,52 +831,72 @@ def run_events(R, E, I, head, nxt, T, box, clen, nc, offs, layers, par, ipar, F,
 
 # --------------------------------------------------------------------------------- diagnostics
 @njit(**_JIT)
-def min_distance(R, I, head, nxt, box, nc, offs, sigma):
-    """Smallest centre distance over all pairs (positions synced), via the cell lists; returns
-    (r_min / sigma, slot i, slot j)."""
+def closest_pair(R, box, nc, sigma, dim):
+    """Smallest centre distance over all pairs and periodic images, exact, for either engine: positions
+    (synced; any image) are wrapped into the box and binned into a temporary grid of ``nc`` cells per
+    axis (sides >= sigma, so every pair closer than sigma is in neighbouring cells; the caller may use
+    larger cells).  Returns (r_min / sigma, slot i, slot j); (inf, -1, -1) if no pair is within one cell.
+    With fewer than three cells along an axis a cell is visited once per image shift, which is right."""
     n = R.shape[0]
+    P = np.empty((n, 3))
+    cell = np.empty(n, dtype=np.int64)
+    head = np.full(nc[0] * nc[1] * nc[2], -1, dtype=np.int64)
+    nxt = np.empty(n, dtype=np.int64)
+    cc = np.empty((n, 3), dtype=np.int64)
+    for i in range(n):
+        for a in range(3):
+            L = box[a]
+            x = R[i, a] - L * math.floor(R[i, a] / L)
+            if x >= L:
+                x -= L
+            P[i, a] = x
+            c = np.int64(x / L * nc[a])
+            cc[i, a] = min(max(c, 0), nc[a] - 1)
+        cell[i] = cc[i, 0] + nc[0] * (cc[i, 1] + nc[1] * cc[i, 2])
+        nxt[i] = head[cell[i]]
+        head[cell[i]] = i
+    zr = 1 if dim == 3 else 0
     best = INF
     bi = -1
     bj = -1
     for i in range(n):
-        cx = I[i, I_CX]
-        cy = I[i, I_CY]
-        cz = I[i, I_CZ]
-        for r in range(offs.shape[0]):
-            nx = cx + offs[r, 0]
-            ny = cy + offs[r, 1]
-            nz = cz + offs[r, 2]
-            sx = 0.0
-            sy = 0.0
-            sz = 0.0
-            if nx < 0:
-                nx += nc[0]
-                sx = -box[0]
-            elif nx >= nc[0]:
-                nx -= nc[0]
-                sx = box[0]
-            if ny < 0:
-                ny += nc[1]
-                sy = -box[1]
-            elif ny >= nc[1]:
-                ny -= nc[1]
-                sy = box[1]
-            if nz < 0:
-                nz += nc[2]
-                sz = -box[2]
-            elif nz >= nc[2]:
-                nz -= nc[2]
-                sz = box[2]
-            j = head[nx + nc[0] * (ny + nc[1] * nz)]
-            while j >= 0:
-                if j > i:
-                    dx = R[i, X] - R[j, X] - sx
-                    dy = R[i, Y] - R[j, Y] - sy
-                    dz = R[i, Z] - R[j, Z] - sz
-                    d2 = dx * dx + dy * dy + dz * dz
-                    if d2 < best:
-                        best = d2
-                        bi = i
-                        bj = j
-                j = nxt[j]
+        for ez in range(-zr, zr + 1):
+            for ey in range(-1, 2):
+                for ex in range(-1, 2):
+                    s0 = 0.0
+                    s1 = 0.0
+                    s2 = 0.0
+                    nx = cc[i, 0] + ex
+                    ny = cc[i, 1] + ey
+                    nz = cc[i, 2] + ez
+                    if nx < 0:
+                        nx += nc[0]
+                        s0 = -box[0]
+                    elif nx >= nc[0]:
+                        nx -= nc[0]
+                        s0 = box[0]
+                    if ny < 0:
+                        ny += nc[1]
+                        s1 = -box[1]
+                    elif ny >= nc[1]:
+                        ny -= nc[1]
+                        s1 = box[1]
+                    if nz < 0:
+                        nz += nc[2]
+                        s2 = -box[2]
+                    elif nz >= nc[2]:
+                        nz -= nc[2]
+                        s2 = box[2]
+                    j = head[nx + nc[0] * (ny + nc[1] * nz)]
+                    while j >= 0:
+                        if j > i:
+                            dx = P[i, 0] - P[j, 0] - s0
+                            dy = P[i, 1] - P[j, 1] - s1
+                            dz = P[i, 2] - P[j, 2] - s2
+                            d2 = dx * dx + dy * dy + dz * dz
+                            if d2 < best:
+                                best = d2
+                                bi = i
+                                bj = j
+                        j = nxt[j]
     return math.sqrt(best) / sigma, bi, bj

@@ -1,10 +1,12 @@
 """Event-driven molecular dynamics of Delta-model disks (d = 2) and spheres (d = 3) in a periodic box.
 
-:class:`EventDrivenMD` is a thin, validated layer over the numba kernels of :mod:`deltagas.md._kernels`
-(cell lists, one-event-per-particle tournament-tree calendar with lazy invalidation, lazy streaming,
-periodic renumbering of the particles in cell order; arrays handed out are always in the original
-particle order).  The
-dynamics is exact: particles fly freely between binary collisions, which follow (2.7)-(2.8) with
+:class:`EventDrivenMD` is a thin, validated layer over numba kernels, with two engines behind one API
+(``engine=``): ``"lists"`` (the default, :mod:`deltagas.md._nlist_kernels`: neighbour lists with a shell,
+Paul's bucketed O(1) calendar, storage in Morton order) and ``"cells"`` (:mod:`deltagas.md._kernels`:
+cell lists, a tournament tree; the earlier engine, the benchmark baseline).  Both keep one event per
+particle with lazy invalidation by collision counters and lazy streaming, renumber the particles in
+spatial order from time to time (arrays handed out are always in the original particle order), and share
+the collision, its observables and the clock handling.  The dynamics is exact: particles fly freely between binary collisions, which follow (2.7)-(2.8) with
 sigma_hat the unit vector from the centre of the second particle to the centre of the first at contact,
 g = v1 - v2, g . sigma_hat < 0, and the outgoing normal relative speed alpha |g . sigma_hat| + 2 Delta.
 alpha = 1, Delta = 0 is the elastic hard-sphere fluid.
@@ -21,6 +23,7 @@ import numpy as np
 from .. import config
 from .._validation import check_alpha, check_delta, check_positive
 from . import _kernels as K
+from . import _nlist_kernels as L
 
 
 class InelasticCollapseError(RuntimeError):
@@ -75,6 +78,17 @@ def cell_grid(box, n, sigma, cell_min=None, occupancy=None):
     return np.maximum(1, np.floor(box / side)).astype(np.int64)
 
 
+#: engine name -> code stored in the state (checkpoints without one are "cells" engines)
+_ENGINE_CODES = {"cells": 0, "lists": 1}
+
+
+def _engine_class(name):
+    name = config.MD_ENGINE if name is None else name
+    if name not in _ENGINE_CODES:
+        raise ValueError(f"engine must be one of {sorted(_ENGINE_CODES)}, got {name!r}")
+    return CellListMD if name == "cells" else NeighbourListMD
+
+
 class EventDrivenMD:
     """Exact event-driven dynamics of N Delta-model hard disks/spheres in a periodic box.
 
@@ -97,17 +111,32 @@ class EventDrivenMD:
     log_collisions : int, default 0
         Record the first ``log_collisions`` collisions (time, velocities before and after, sigma_hat, energy
         change) for inspection (:meth:`collision_log`).
-    cell_min, occupancy : float, optional
-        Cell-size controls (defaults ``config.MD_CELL_MIN``, ``config.MD_CELL_OCCUPANCY``).
     time : float, default 0
         Initial absolute time.
     images : array_like of int, shape (N, d), optional
         Periodic image counters of the positions (for unwrapped trajectories).
+    engine : {"lists", "cells"}, optional
+        The event-driven engine (default ``config.MD_ENGINE``): ``EventDrivenMD(..., engine="cells")``
+        returns a :class:`CellListMD`, else a :class:`NeighbourListMD`; both have this API and the same
+        physics.
+    **tuning
+        Engine tunables: ``shell``, ``cell_min``, ``calendar``, ``bucket_events`` (lists), ``cell_min``,
+        ``occupancy`` (cells); see the engine classes.
     """
 
+    ENGINE = None
+    _STATE_ARRAYS = ()
+
+    def __new__(cls, *args, engine=None, **kw):
+        if cls is EventDrivenMD:
+            cls = _engine_class(engine)
+        elif engine is not None and _engine_class(engine) is not cls:
+            raise ValueError(f"engine={engine!r} does not match {cls.__name__}")
+        return object.__new__(cls)
+
     def __init__(self, positions, velocities, box, *, alpha=1.0, delta=0.0, sigma=1.0, mass=1.0,
-                 check_overlaps=False, log_collisions=0, cell_min=None, occupancy=None, time=0.0, images=None,
-                 _state=None):
+                 check_overlaps=False, log_collisions=0, time=0.0, images=None, engine=None, _state=None,
+                 **tuning):
         self.alpha = check_alpha(alpha)
         self.delta = check_delta(delta)
         self.sigma = check_positive(sigma, "sigma")
@@ -129,19 +158,7 @@ class EventDrivenMD:
         self.check_overlaps = bool(check_overlaps)
         self._box3 = np.ones(3)
         self._box3[:dim] = self.box
-        self.nc = np.ones(3, dtype=np.int64)
-        self.nc[:dim] = cell_grid(self.box, n, self.sigma, cell_min, occupancy)
-        self._clen = self._box3 / self.nc
         self._offs, self._layers = K.neighbour_offsets(dim)
-        P = 1 << max(1, (n - 1).bit_length())
-        self._par = np.zeros(K.NPAR)
-        self._par[[K.P_ALPHA, K.P_DELTA, K.P_SIGMA, K.P_MASS]] = self.alpha, self.delta, self.sigma, self.mass
-        self._par[K.P_OVERLAP_TOL] = config.MD_OVERLAP_TOL
-        self._ipar = np.zeros(K.NIPAR, dtype=np.int64)
-        self._ipar[K.I_CHECK] = int(self.check_overlaps)
-        self._ipar[K.I_COLLAPSE_COUNT] = config.MD_COLLAPSE_COUNT
-        self._ipar[K.I_RENORM_EVERY] = max(1, int(config.MD_RENORM_EVENTS_PER_PARTICLE * n))
-        self._ipar[K.I_SORT_EVERY] = self._ipar[K.I_RENORM_EVERY] if config.MD_SORT_PARTICLES else 0
         self._log = np.zeros((int(log_collisions), K.NLOG))
         if _state is not None:
             self._restore(_state)
@@ -152,32 +169,43 @@ class EventDrivenMD:
         self.R[:] = 0.0
         self.R[:, :dim] = pos
         self.R[:, 3:3 + dim] = vel
-        self.R[:, K.TC] = -np.inf
-        self.E = _aligned_empty((n, K.NE), 32, np.float64)
-        self.E[:] = np.inf
-        self.I = _aligned_empty((n, K.NI), 64, np.int32)
-        self.I[:] = -1
-        self.I[:, [K.I_COUNT, K.I_FAST, K.I_IX, K.I_IY, K.I_IZ]] = 0
-        self.I[:, K.I_ID] = np.arange(n)  # slot -> particle number (slots are re-sorted by cell)
+        im = None
         if images is not None:
             im = np.asarray(images)
             if im.shape != (n, dim):
                 raise ValueError(f"images must have shape {(n, dim)}, got {im.shape}")
-            self.I[:, K.I_IX:K.I_IX + dim] = im
-        self.head = np.full(int(np.prod(self.nc)), -1, dtype=np.int32)
-        self.nxt = np.full(n, -1, dtype=np.int32)
-        self.T = np.zeros((2 * P, 2))
-        self.T[:, 0] = np.inf
-        self.F = np.zeros(K.NF)
-        self.F[K.F_ORIGIN] = float(time)
-        self.F[K.F_MINR] = np.inf
-        self.F[K.F_MINC] = np.inf
-        self.S = np.zeros(K.NS, dtype=np.int64)
-        K.build_cells(self.R, self.I, self.head, self.nxt, self._box3, self._clen, self.nc)
+        self._setup(im, float(time), **tuning)
         rmin, i, j = self.min_distance()
         if rmin < 1.0 - config.MD_OVERLAP_TOL:
             raise ValueError(f"positions overlap: particles {i} and {j} are {rmin:.6g} sigma apart")
         self._init_events()
+
+    def _common_parameters(self, npar, nipar):
+        par = np.zeros(npar)
+        par[[K.P_ALPHA, K.P_DELTA, K.P_SIGMA, K.P_MASS]] = self.alpha, self.delta, self.sigma, self.mass
+        par[K.P_OVERLAP_TOL] = config.MD_OVERLAP_TOL
+        ipar = np.zeros(nipar, dtype=np.int64)
+        ipar[K.I_CHECK] = int(self.check_overlaps)
+        ipar[K.I_COLLAPSE_COUNT] = config.MD_COLLAPSE_COUNT
+        ipar[K.I_RENORM_EVERY] = max(1, int(config.MD_RENORM_EVENTS_PER_PARTICLE * self.n))
+        ipar[K.I_SORT_EVERY] = ipar[K.I_RENORM_EVERY] if config.MD_SORT_PARTICLES else 0
+        return par, ipar
+
+    def _new_I(self, images):
+        I = _aligned_empty((self.n, K.NI), 64, np.int32)
+        I[:] = -1
+        I[:, [K.I_COUNT, K.I_FAST, K.I_IX, K.I_IY, K.I_IZ]] = 0
+        I[:, K.I_ID] = np.arange(self.n)  # slot -> particle number (slots are re-sorted in space)
+        if images is not None:
+            I[:, K.I_IX:K.I_IX + self.dim] = images
+        return I
+
+    def _new_F(self, nf, time):
+        F = np.zeros(nf)
+        F[K.F_ORIGIN] = time
+        F[K.F_MINR] = np.inf
+        F[K.F_MINC] = np.inf
+        return F
 
     # ------------------------------------------------------------------------------ construction
     @classmethod
@@ -188,19 +216,14 @@ class EventDrivenMD:
         kw.setdefault("time", conf.time)
         return cls(conf.positions, conf.velocities, conf.box, images=conf.images, **kw)
 
-    def _init_events(self):
-        K.init_events(self.R, self.E, self.I, self.head, self.nxt, self._box3, self._clen, self.nc, self._offs,
-                      self.T, self._par, self._ipar, self.F)
-
-    _STATE_ARRAYS = ("R", "E", "I", "head", "nxt", "T", "F", "S")
-
     def state(self) -> dict:
         """Every array of the engine (copies): with :meth:`from_state` the run continues bit for bit."""
         d = {k: getattr(self, k).copy() for k in self._STATE_ARRAYS}
         d["box"] = self.box.copy()
-        d["nc"] = self.nc.copy()
         d["params"] = np.array([self.alpha, self.delta, self.sigma, self.mass])
         d["check_overlaps"] = np.array(int(self.check_overlaps))
+        d["engine"] = np.array(_ENGINE_CODES[self.ENGINE])
+        d.update(self._state_extra())
         return d
 
     def parameters(self) -> dict:
@@ -209,29 +232,31 @@ class EventDrivenMD:
 
     @classmethod
     def from_state(cls, state: dict, log_collisions=0):
-        """Engine continuing exactly from :meth:`state`."""
+        """Engine continuing exactly from :meth:`state` (of either engine; a state without an engine code
+        is a cell engine's)."""
+        code = int(state["engine"]) if "engine" in state else _ENGINE_CODES["cells"]
+        names = {v: k for k, v in _ENGINE_CODES.items()}
+        if code not in names:
+            raise ValueError(f"inconsistent engine state: unknown engine code {code}")
         R = np.asarray(state["R"])
         box = np.asarray(state["box"], dtype=float)
         dim = box.size
         alpha, delta, sigma, mass = (float(x) for x in state["params"])
-        return cls(np.zeros((R.shape[0], dim)), np.zeros((R.shape[0], dim)), box, alpha=alpha, delta=delta, sigma=sigma, mass=mass,
+        z = np.zeros((R.shape[0], dim))
+        return cls(z, z, box, alpha=alpha, delta=delta, sigma=sigma, mass=mass, engine=names[code],
                    check_overlaps=bool(int(state["check_overlaps"])), log_collisions=log_collisions, _state=state)
 
-    def _restore(self, state):
-        nc = np.asarray(state["nc"], dtype=np.int64)
-        self.nc = nc.copy()
-        self._clen = self._box3 / self.nc
+    def _restore_arrays(self, state):
         for k in self._STATE_ARRAYS:
             a = np.asarray(state[k])
             b = _aligned_empty(a.shape, 64, a.dtype)
             b[...] = a
             setattr(self, k, b)
-        if (self.R.shape != (self.n, K.NREC) or self.E.shape != (self.n, K.NE) or self.I.shape != (self.n, K.NI)
-                or self.head.size != int(np.prod(self.nc))):
+        if self.R.shape != (self.n, K.NREC) or self.I.shape != (self.n, K.NI):
             raise ValueError("inconsistent engine state")
 
     def copy(self):
-        return EventDrivenMD.from_state(self.state(), log_collisions=self._log.shape[0])
+        return type(self).from_state(self.state(), log_collisions=self._log.shape[0])
 
     # ------------------------------------------------------------------------------ dynamics
     def run(self, duration=None, *, events=None) -> int:
@@ -254,9 +279,7 @@ class EventDrivenMD:
         v2 = float(np.mean(np.sum(self.R[:, 3:6] ** 2, axis=1)))
         self._par[K.P_COLLAPSE_TAU] = config.MD_COLLAPSE_TIME * self.sigma / math.sqrt(v2) if v2 > 0 else 0.0
         e0 = int(self.S[K.S_EVENTS])
-        status = K.run_events(self.R, self.E, self.I, self.head, self.nxt, self.T, self._box3, self._clen, self.nc,
-                              self._offs, self._layers, self._par, self._ipar, self.F, self.S, self._log, t_stop,
-                              max_events)
+        status = self._run_kernel(t_stop, max_events)
         if status == K.ST_COLLAPSE:
             i, j = int(self.S[K.S_BAD_I]), int(self.S[K.S_BAD_J])
             raise InelasticCollapseError(
@@ -271,20 +294,13 @@ class EventDrivenMD:
             self.assert_no_overlap()
         return int(self.S[K.S_EVENTS]) - e0
 
-    def rebuild(self):
-        """Rebuild cell lists and the calendar from the current positions and velocities (after they were
-        edited in place).  Does not check for overlaps (see :meth:`assert_no_overlap`)."""
-        K.build_cells(self.R, self.I, self.head, self.nxt, self._box3, self._clen, self.nc)
-        self.I[:, K.I_COUNT] += 1  # every stored prediction is stale
-        self._init_events()
-
     def set_velocities(self, velocities):
         """Replace all velocities (e.g. a new Maxwellian) and re-predict every event."""
         vel = np.asarray(velocities, dtype=float)
         if vel.shape != (self.n, self.dim) or not np.all(np.isfinite(vel)):
             raise ValueError(f"velocities must be finite with shape {(self.n, self.dim)}")
         self.R[:, 3:3 + self.dim] = vel[self.ident]
-        self.I[:, K.I_COUNT] += 1  # every stored prediction involving anyone is now stale
+        self._invalidate()  # every stored prediction involving anyone is now stale
         self._init_events()
 
     # ------------------------------------------------------------------------------ observables
@@ -298,20 +314,25 @@ class EventDrivenMD:
         """Particle number of each storage slot."""
         return self.I[:, K.I_ID].astype(np.int64)
 
-    @property
-    def collision_counts(self) -> np.ndarray:
-        """Collisions suffered by each particle (int32 counters, modulo 2^32)."""
-        return self._by_particle(self.I[:, K.I_COUNT].astype(np.int64))
-
     def _by_particle(self, a):
         out = np.empty_like(a)
         out[self.ident] = a
         return out
 
+    def _wrapped(self):
+        """Stored positions wrapped into the box, and the image shifts that wrapping adds."""
+        x = self.R[:, :self.dim]
+        s = np.floor(x / self.box)
+        w = x - s * self.box
+        up = w >= self.box  # x - floor(x / L) L can round up to L
+        w[up] -= np.broadcast_to(self.box, w.shape)[up]
+        s[up] += 1
+        return w, s.astype(np.int64)
+
     @property
     def positions(self) -> np.ndarray:
-        """Positions (in the box), row i for particle i (the engine stores them in cell order)."""
-        return self._by_particle(self.R[:, :self.dim])
+        """Positions (in the box), row i for particle i (the engine stores them in spatial order)."""
+        return self._by_particle(self._wrapped()[0])
 
     @property
     def velocities(self) -> np.ndarray:
@@ -319,7 +340,8 @@ class EventDrivenMD:
 
     @property
     def images(self) -> np.ndarray:
-        return self._by_particle(self.I[:, K.I_IX:K.I_IX + self.dim].astype(np.int64))
+        """Periodic image counters of :attr:`positions` (unwrapped = positions + images * box)."""
+        return self._by_particle(self.I[:, K.I_IX:K.I_IX + self.dim].astype(np.int64) + self._wrapped()[1])
 
     def unwrapped_positions(self) -> np.ndarray:
         """Positions continued across the periodic boundaries (for displacements)."""
@@ -352,10 +374,16 @@ class EventDrivenMD:
 
     @property
     def counters(self) -> dict:
+        """Event counts: ``events`` (everything processed), ``collisions``, ``stale`` (invalidated
+        predictions), ``grazing`` (contacts reached receding by round-off), cell ``crossings`` (cells) or
+        shell ``exits`` (lists), ``promoted`` (cells: second-best predictions used), ``renormalisations``,
+        ``sorts``."""
         S = self.S
-        return {"events": int(S[K.S_EVENTS]), "collisions": int(S[K.S_COLL]), "crossings": int(S[K.S_CROSS]),
-                "stale": int(S[K.S_STALE]), "promoted": int(S[K.S_PROMOTE]), "grazing": int(S[K.S_GRAZE]), "renormalisations": int(S[K.S_RENORM]),
-                "sorts": int(S[K.S_SORTS])}
+        c = {"events": int(S[K.S_EVENTS]), "collisions": int(S[K.S_COLL]), "crossings": int(S[K.S_CROSS]),
+             "stale": int(S[K.S_STALE]), "promoted": int(S[K.S_PROMOTE]), "grazing": int(S[K.S_GRAZE]),
+             "renormalisations": int(S[K.S_RENORM]), "sorts": int(S[K.S_SORTS])}
+        c.update(self._counters_extra())
+        return c
 
     @property
     def n_collisions(self) -> int:
@@ -386,8 +414,14 @@ class EventDrivenMD:
         return float(self.F[K.F_MINR])
 
     def min_distance(self):
-        """(r_min / sigma, i, j): the closest pair now (O(N) through the cell lists)."""
-        r, i, j = K.min_distance(self.R, self.I, self.head, self.nxt, self._box3, self.nc, self._offs, self.sigma)
+        """(r_min / sigma, i, j): the closest pair now, over all periodic images (O(N) through a temporary
+        cell grid)."""
+        side = max(self.sigma, (self.volume / self.n) ** (1.0 / self.dim)) * (1.0 + 1e-8)
+        nc = np.ones(3, dtype=np.int64)
+        nc[:self.dim] = np.maximum(1, np.floor(self.box / side))
+        r, i, j = K.closest_pair(self.R, self._box3, nc, self.sigma, self.dim)
+        if i < 0:
+            return math.inf, -1, -1
         i, j = sorted((int(self.I[i, K.I_ID]), int(self.I[j, K.I_ID])))
         return float(r), i, j
 
@@ -412,5 +446,266 @@ class EventDrivenMD:
                 "i": L[:, K.LOG_I].astype(np.int64), "j": L[:, K.LOG_J].astype(np.int64)}
 
     def __repr__(self):
-        return (f"EventDrivenMD(n={self.n}, dim={self.dim}, phi={self.packing_fraction:.4g}, alpha={self.alpha:g}, "
-                f"delta={self.delta:g}, t={self.time:.6g}, cells={tuple(self.nc[:self.dim])})")
+        return (f"{type(self).__name__}(n={self.n}, dim={self.dim}, phi={self.packing_fraction:.4g}, "
+                f"alpha={self.alpha:g}, delta={self.delta:g}, t={self.time:.6g}, {self._describe()})")
+
+
+class CellListMD(EventDrivenMD):
+    """The cell-list engine (``engine="cells"``; :mod:`deltagas.md._kernels`): cubic cells of side >=
+    ``cell_min`` sigma (default ``config.MD_CELL_MIN``) enlarged in dilute systems to hold about
+    ``occupancy`` particles (``config.MD_CELL_OCCUPANCY``); events are collisions, cell crossings and stale
+    predictions, kept (two best predictions per particle) in a tournament tree.  The earlier engine, kept
+    as the benchmark baseline of :class:`NeighbourListMD`."""
+
+    ENGINE = "cells"
+    _STATE_ARRAYS = ("R", "E", "I", "head", "nxt", "T", "F", "S")
+
+    def _setup(self, images, time, *, cell_min=None, occupancy=None):
+        n, dim = self.n, self.dim
+        self.nc = np.ones(3, dtype=np.int64)
+        self.nc[:dim] = cell_grid(self.box, n, self.sigma, cell_min, occupancy)
+        self._clen = self._box3 / self.nc
+        self._par, self._ipar = self._common_parameters(K.NPAR, K.NIPAR)
+        self.R[:, K.TC] = -np.inf
+        self.E = _aligned_empty((n, K.NE), 32, np.float64)
+        self.E[:] = np.inf
+        self.I = self._new_I(images)
+        self.head = np.full(int(np.prod(self.nc)), -1, dtype=np.int32)
+        self.nxt = np.full(n, -1, dtype=np.int32)
+        P = 1 << max(1, (n - 1).bit_length())
+        self.T = np.zeros((2 * P, 2))
+        self.T[:, 0] = np.inf
+        self.F = self._new_F(K.NF, time)
+        self.S = np.zeros(K.NS, dtype=np.int64)
+        K.build_cells(self.R, self.I, self.head, self.nxt, self._box3, self._clen, self.nc)
+
+    def _state_extra(self):
+        return {"nc": self.nc.copy()}
+
+    def _restore(self, state):
+        self._par, self._ipar = self._common_parameters(K.NPAR, K.NIPAR)
+        self.nc = np.asarray(state["nc"], dtype=np.int64).copy()
+        self._clen = self._box3 / self.nc
+        self._restore_arrays(state)
+        if self.E.shape != (self.n, K.NE) or self.head.size != int(np.prod(self.nc)):
+            raise ValueError("inconsistent engine state")
+
+    def _init_events(self):
+        K.init_events(self.R, self.E, self.I, self.head, self.nxt, self._box3, self._clen, self.nc, self._offs,
+                      self.T, self._par, self._ipar, self.F)
+
+    def _run_kernel(self, t_stop, max_events):
+        return K.run_events(self.R, self.E, self.I, self.head, self.nxt, self.T, self._box3, self._clen, self.nc,
+                            self._offs, self._layers, self._par, self._ipar, self.F, self.S, self._log, t_stop,
+                            max_events)
+
+    def _invalidate(self):
+        self.I[:, K.I_COUNT] += 1
+
+    def rebuild(self):
+        """Rebuild cell lists and the calendar from the current positions and velocities (after they were
+        edited in place).  Does not check for overlaps (see :meth:`assert_no_overlap`)."""
+        K.build_cells(self.R, self.I, self.head, self.nxt, self._box3, self._clen, self.nc)
+        self._invalidate()  # every stored prediction is stale
+        self._init_events()
+
+    @property
+    def collision_counts(self) -> np.ndarray:
+        """Collisions suffered by each particle (int32 counters, modulo 2^32)."""
+        return self._by_particle(self.I[:, K.I_COUNT].astype(np.int64))
+
+    def _predicted_collisions(self):
+        """Each particle's best predicted collision time (absolute; inf if none), by particle."""
+        return self._by_particle(self.E[:, K.E_T1] + self.F[K.F_ORIGIN])
+
+    def _counters_extra(self):
+        return {}
+
+    def _describe(self):
+        return f"engine='cells', cells={tuple(self.nc[:self.dim])}"
+
+
+class NeighbourListMD(EventDrivenMD):
+    """The neighbour-list engine (``engine="lists"``, the default; :mod:`deltagas.md._nlist_kernels`).
+
+    Each particle's events are its collisions with the particles listed within r_list = ``shell`` sigma
+    (default ``config.MD_SHELL[d]``) of its shell centre and the moment it has moved (r_list - sigma)/2
+    from that centre (then its list is rebuilt); Paul's bucketed calendar (``calendar="buckets"``, about
+    ``bucket_events`` events per bucket; ``"tree"`` uses the cell engine's tournament tree instead); the
+    shell centres are binned in cells of side >= max(r_list, ``cell_min`` sigma) scanned only at
+    rebuilds; storage re-sorted in Morton order.  In boxes shorter than r_list the shell is reduced to fit.
+    """
+
+    ENGINE = "lists"
+    _STATE_ARRAYS = ("R", "E", "I", "NB", "CP", "CN", "T", "HK", "HI", "CQ", "BH", "F", "S")
+
+    def _setup(self, images, time, *, shell=None, cell_min=None, calendar=None, bucket_events=None,
+               prefetch=None):
+        n, dim = self.n, self.dim
+        if n >= 1 << (31 - L.CODE_SHIFT):
+            raise ValueError(f"the lists engine takes at most 2^{31 - L.CODE_SHIFT} - 1 particles, got n = {n}")
+        shell = config.MD_SHELL[dim] if shell is None else shell
+        shell = check_positive(shell, "shell")
+        if not shell > 1.0:
+            raise ValueError(f"shell (neighbour-list radius / sigma) must be > 1, got {shell:g}")
+        shell = min(shell, float(self.box.min()) / self.sigma * (1.0 - 1e-6))
+        calendar = config.MD_CALENDAR if calendar is None else calendar
+        if calendar not in ("buckets", "tree"):
+            raise ValueError(f"calendar must be 'buckets' or 'tree', got {calendar!r}")
+        bucket_events = config.MD_CALENDAR_EVENTS_PER_BUCKET if bucket_events is None else bucket_events
+        bucket_events = check_positive(bucket_events, "bucket_events")
+        cell_min = max(shell, 1.0 if cell_min is None else float(cell_min))
+        self.nc = np.ones(3, dtype=np.int64)
+        self.nc[:dim] = cell_grid(self.box, n, self.sigma, cell_min, 0.0)
+        self._clen = self._box3 / self.nc
+        self._par, self._ipar = self._common_parameters(L.NPAR_L, L.NIPAR_L)
+        self._par[L.P_SHELL] = 0.5 * (shell - 1.0) * self.sigma
+        self._par[L.P_RLIST2] = (shell * self.sigma * (1.0 + 1e-9)) ** 2
+        self._par[L.P_BUCKET_EVENTS] = bucket_events
+        self._ipar[L.I_TREE] = int(calendar == "tree")
+        self._ipar[L.I_PREFETCH] = int(config.MD_PREFETCH if prefetch is None else bool(prefetch))
+        self.E = _aligned_empty((n, L.NEV), 64, np.float64)
+        self.E[:] = 0.0
+        self.E[:, L.EV_T] = np.inf
+        self.E[:, L.TLAST] = -np.inf
+        self.I = self._new_I(images)
+        self.I[:, L.I_TYPE] = L.EV_NONE
+        self.F = self._new_F(L.NF_L, time)
+        self.S = np.zeros(L.NS_L, dtype=np.int64)
+        self._alloc_calendar()
+        self._fill_cells()
+        self._build_lists()
+
+    def _alloc_calendar(self):
+        n = self.n
+        if self._ipar[L.I_TREE]:
+            P = 1 << max(1, (n - 1).bit_length())
+            self.T = np.zeros((2 * P, 2))
+            self.T[:, 0] = np.inf
+            m = 0
+        else:
+            self.T = np.zeros((2, 2))
+            m = n
+        nb = 1 << max(4, math.ceil(math.log2(max(1.0, config.MD_CALENDAR_HORIZON * n
+                                                     / self._par[L.P_BUCKET_EVENTS]))))
+        self.S[L.S_NB] = nb if m else 16
+        self.BH = np.full(int(self.S[L.S_NB]) + 1, -1, dtype=np.int32)
+        self.HK = np.zeros(m + 1)
+        self.HI = np.zeros(m + 1, dtype=np.int32)
+        self.CQ = np.full((n, L.NQ), -1, dtype=np.int32)
+
+    def _fill_cells(self, cap=4):
+        """Positions wrapped into the box = shell centres, binned into the cells (widening as needed)."""
+        self.CN = np.zeros(int(np.prod(self.nc)), dtype=np.int32)
+        while True:
+            self.CP = _aligned_empty((self.CN.size, cap, 4), 64, np.float64)
+            self.CP[:] = 0.0  # unused slots too: states compare bit for bit
+            most = L.fill_cells(self.R, self.E, self.I, self.CP, self.CN, self._box3, self._clen, self.nc)
+            if most <= cap:
+                return
+            cap = 2 * math.ceil((most + 2) / 2)
+
+    def _build_lists(self, cap=None):
+        """Shell centres at the current positions, every list from scratch (widening as needed)."""
+        cap = int(cap or 16)
+        self._SH = L.shift_table(self._box3)
+        while True:
+            self.NB = _aligned_empty((self.n, cap), 64, np.int32)
+            self.NB[:] = 0
+            TMP = np.empty(cap, dtype=np.int32)
+            longest = 1 + L.build_lists(self.R, self.E, self.I, self.NB, self.CP, self.CN, self._box3, self.nc,
+                                    self._offs, self._par[L.P_RLIST2], TMP)
+            if longest <= cap:
+                break
+            cap = self._wider(longest)
+
+    @staticmethod
+    def _wider(need):
+        return 16 * math.ceil((need * 1.25 + 4) / 16)
+
+    def _state_extra(self):
+        return {"nc": self.nc.copy(), "par_lists": self._par[[L.P_SHELL, L.P_RLIST2, L.P_BUCKET_EVENTS]].copy(),
+                "tree": np.array(int(self._ipar[L.I_TREE]))}
+
+    def _restore(self, state):
+        self._par, self._ipar = self._common_parameters(L.NPAR_L, L.NIPAR_L)
+        self._par[[L.P_SHELL, L.P_RLIST2, L.P_BUCKET_EVENTS]] = np.asarray(state["par_lists"], dtype=float)
+        self._ipar[L.I_TREE] = int(state["tree"])
+        self._ipar[L.I_PREFETCH] = int(config.MD_PREFETCH)
+        self.nc = np.asarray(state["nc"], dtype=np.int64).copy()
+        self._clen = self._box3 / self.nc
+        self._SH = L.shift_table(self._box3)
+        self._restore_arrays(state)
+        if (self.E.shape != (self.n, L.NEV) or self.CN.size != int(np.prod(self.nc))
+                or self.CQ.shape != (self.n, L.NQ) or self.S.size != L.NS_L):
+            raise ValueError("inconsistent engine state")
+
+    def _init_events(self):
+        L.init_events(self.R, self.E, self.I, self.NB, self._SH, self.T, self.HK, self.HI, self.CQ, self.BH,
+                      self._par, self._ipar, self.F, self.S)
+
+    def _run_kernel(self, t_stop, max_events):
+        t_end = self.time + t_stop if t_stop < np.inf else np.inf
+        e_end = int(self.S[K.S_EVENTS]) + max_events if max_events < np.iinfo(np.int64).max else None
+        while True:
+            status = L.run_events(self.R, self.E, self.I, self.NB, self.CP, self.CN, self._SH, self.T, self.HK,
+                                  self.HI, self.CQ, self.BH, self._box3, self._clen, self.nc, self._offs,
+                                  self._par, self._ipar, self.F, self.S, self._log, t_stop, max_events, self.dim)
+            if status != L.ST_GROW:
+                return status
+            self._widen()
+            if t_end < np.inf:
+                t_stop = max(0.0, t_end - self.time)
+            if e_end is not None:
+                max_events = max(0, e_end - int(self.S[K.S_EVENTS]))
+
+    def _widen(self):
+        """Neighbour lists or cells one step wider (same entries), as the failed rebuild asked."""
+        if self.S[L.S_GROW] == L.GROW_LISTS:
+            nb = _aligned_empty((self.n, self._wider(self.NB.shape[1] + 1)), 64, np.int32)
+            nb[:] = 0
+            nb[:, :self.NB.shape[1]] = self.NB
+            self.NB = nb
+        else:
+            c = self.CP.shape[1]
+            cp = _aligned_empty((self.CN.size, c + 2, 4), 64, np.float64)
+            cp[:] = 0.0
+            cp[:, :c] = self.CP
+            self.CP = cp
+
+    def _invalidate(self):
+        self.R[:, L.CNT] += 1.0
+
+    def rebuild(self):
+        """Rebuild shell centres, lists and the calendar from the current positions and velocities (after
+        they were edited in place).  Does not check for overlaps (see :meth:`assert_no_overlap`)."""
+        self._fill_cells(self.CP.shape[1])
+        self._build_lists(self.NB.shape[1])
+        self._invalidate()
+        self._init_events()
+
+    @property
+    def collision_counts(self) -> np.ndarray:
+        """Collisions suffered by each particle."""
+        return self._by_particle(self.R[:, L.CNT].astype(np.int64))
+
+    def _predicted_collisions(self):
+        """Each particle's predicted next collision time (absolute; inf if its next event is a shell exit)."""
+        t = np.where(self.I[:, L.I_TYPE] == L.EV_COLL, self.E[:, L.EV_T], np.inf)
+        return self._by_particle(t + self.F[K.F_ORIGIN])
+
+    @property
+    def shell(self) -> float:
+        """Neighbour-list radius / sigma in use."""
+        return 1.0 + 2.0 * float(self._par[L.P_SHELL]) / self.sigma
+
+    def _counters_extra(self):
+        S = self.S
+        c = {"crossings": 0, "exits": int(S[L.S_EXIT]), "calendar_builds": int(S[L.S_BUILDS])}
+        if not self._ipar[L.I_TREE]:
+            c.update({"bucket_advances": int(S[L.S_ADVANCE]), "bucket_moved": int(S[L.S_MOVED]),
+                      "overflow": int(S[L.S_OVERFLOW])})
+        return c
+
+    def _describe(self):
+        return f"engine='lists', shell={self.shell:.4g}, cells={tuple(self.nc[:self.dim])}"

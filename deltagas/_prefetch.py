@@ -1,0 +1,40 @@
+"""A software-prefetch hint for numba kernels (DSMC pair batches, MD next events).
+
+``prefetch(arr, i)`` asks the CPU to bring the cache line holding ``arr[i]`` (a 1-d array) or the start
+of row ``arr[i]`` (an n-d array) into all cache levels; it is a hint, never a load, and never faults.
+Under ``NUMBA_DISABLE_JIT=1`` (coverage runs) it is a no-op Python function.
+"""
+
+from __future__ import annotations
+
+import numba
+from llvmlite import ir
+from numba import types
+from numba.core import cgutils
+from numba.extending import intrinsic
+
+
+@intrinsic
+def prefetch(typingctx, arr, idx):
+    """Software prefetch (read, high locality) of ``arr[idx]`` (1-d) or of row ``arr[idx]`` (n-d)."""
+    sig = types.void(arr, idx)
+
+    def codegen(context, builder, signature, args):
+        aryty, idxty = signature.args
+        ary = context.make_array(aryty)(context, builder, args[0])
+        zero = context.get_constant(idxty, 0)
+        ptr = cgutils.get_item_pointer(context, builder, aryty, ary, [args[1]] + [zero] * (aryty.ndim - 1),
+                                       wraparound=False)
+        i8p = ir.IntType(8).as_pointer()
+        fnty = ir.FunctionType(ir.VoidType(), [i8p, ir.IntType(32), ir.IntType(32), ir.IntType(32)])
+        fn = cgutils.get_or_insert_function(builder.module, fnty, "llvm.prefetch.p0i8")
+        i32 = ir.IntType(32)
+        builder.call(fn, [builder.bitcast(ptr, i8p), ir.Constant(i32, 0), ir.Constant(i32, 3), ir.Constant(i32, 1)])
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+if numba.config.DISABLE_JIT:  # pure-Python runs (coverage): an intrinsic cannot run there; a hint may vanish
+    def prefetch(arr, idx):  # noqa: F811
+        """No-op stand-in of the prefetch hint under NUMBA_DISABLE_JIT=1."""

@@ -1,0 +1,876 @@
+"""Numba kernels of the neighbour-list event-driven MD engine (the default, ``engine="lists"``).
+
+The physics (collision rule, observables, collapse guard, pair arithmetic, clock) is shared with the cell
+engine and lives in :mod:`deltagas.md._kernels`; this module holds what differs: neighbour lists with a
+shell, the bucketed calendar, the event loop and the spatial re-sorting.
+
+Neighbour lists with a shell
+----------------------------
+Every particle i has a shell centre c_i (its position when its list was last built) and stays within
+``delta`` of it: leaving the shell is an event, at which its list is rebuilt around its new position.  The
+list holds every particle k whose centre is closer than r_list = sigma + 2 delta (times 1 + 1e-9, for
+round-off) to c_i, so no pair outside the lists can touch while both particles are inside their shells;
+lists are symmetric (a rebuild removes i from its old neighbours' lists and adds it to the new ones).
+Centres are binned into cells of side >= r_list (doubly linked lists, the cell engine's layout), scanned
+only at rebuilds.  A list entry packs the partner's slot and its periodic image: ``(k << 5) | code`` with
+code = (o_x + 1) + 3 (o_y + 1) + 9 (o_z + 1), the pair vector being r_i - (r_k + o L); seen from k the code
+is 26 - code.  A particle's stored position is wrapped into the box only at its own rebuild, when every
+entry involving it is rewritten, so stored images are always consistent (between rebuilds a position may
+lie up to delta outside the box).  A particle's events are its collisions with its listed neighbours and
+its shell exit; one event per particle (the earliest), invalidated lazily by collision counters as in the
+cell engine.  There are no cell crossings.
+
+Calendar (Paul, J. Comput. Phys. 221, 615 (2007))
+-------------------------------------------------
+Time is cut into buckets of width w (``F[F_BW]``); the events of the current bucket sit in a binary
+min-heap ``HK/HI`` (key, particle; ``CQ[:, Q_HPOS]`` its position), those of the next nb - 1 buckets in
+unsorted doubly linked lists (``BH`` heads, ``CQ[:, Q_PREV/Q_NEXT]``), later ones in an overflow list that
+is redistributed each time the bucket index wraps.  Insertion and removal are O(1) outside the heap and
+O(log m) inside it (m events per bucket); when the heap empties the next bucket's list is moved into it.
+w is set at every rebuild of the calendar (every renormalisation) from the mean time to the scheduled
+events, so that a bucket holds about ``par[P_BUCKET_EVENTS]`` events; nb (a power of two) covers about
+``MD_CALENDAR_HORIZON`` mean event times.  The cell engine's tournament tree can be used instead
+(``ipar[I_TREE]``), for comparison.
+
+Memory layout (N particles)
+---------------------------
+``R[N, 8]`` float64, one cache line: ``x y z vx vy vz t_loc count`` (position at the particle's own time
+t_loc; collision counter as a float, exact to 2^53).  ``E[N, 8]`` float64: event time, shell centre
+(3), the partner's counter at prediction, time of the last collision (collapse guard), 2 spare.
+``I[N, 16]`` int32: partner entry, list length, event type, -, -, -, cell of the centre, collapse counter,
+cell coordinates, previous in cell, periodic images, original number (columns shared with the cell
+engine where they mean the same).  ``NB[N, 1 + cap]`` int32: list length, then the entries; ``CQ[N, 4]`` int32 calendar
+links.  Every ``MD_RENORM_EVENTS_PER_PARTICLE`` events per particle the particles are renumbered in the
+Morton (Z-curve) order of their centre cells, so that particles close in space are close in memory.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .._prefetch import prefetch
+from ._kernels import (  # noqa: F401  (shared layout and physics)
+    F_MINC, F_T, I_CHECK, I_COLLAPSE_COUNT, I_CX, I_CY, I_CZ, I_CID, I_FAST, I_ID, I_IX, I_PRV, I_RENORM_EVERY,
+    I_SORT_EVERY, INF, NF, NIPAR, NPAR, NS, NW, P_ALPHA, P_COLLAPSE_TAU, P_DELTA, P_MASS, P_OVERLAP_TOL,
+    P_SIGMA, S_COLL, S_EVENTS, S_RENORM, S_SINCE, S_SINCE_SORT, S_SORTS, S_STALE, S_STATUS, ST_COLLAPSE,
+    ST_EVENTS, ST_OVERLAP, ST_TIME, TL, VX, VY, VZ, W_SX, W_SY, W_SZ, W_TC, W_TL, W_C, W_VX, W_VY, W_VZ, W_X,
+    W_Y, W_Z, X, Y, Z, _JIT, _sync, collapse_guard, collide_pair, contact_times, wrap_and_bin,
+    record_pair, shift_origin, stream_all, tree_fill, tree_update,
+)
+
+# R column 7: the collision counter (a float)
+CNT = 7
+# columns of E
+EV_T, CX, CY, CZ, EV_CNT, TLAST = 0, 1, 2, 3, 4, 5
+NEV = 8
+# columns of I (I_CID, I_FAST, I_CX.., I_PRV, I_IX.., I_ID as in the cell engine)
+I_PART, I_TYPE = 0, 2
+NI = 16
+# event types
+EV_NONE, EV_COLL, EV_EXIT = 0, 1, 2
+# columns of CQ; Q_WHERE: -1 unscheduled, 0 .. nb-1 a bucket list, nb the overflow list, -2 the heap
+Q_PREV, Q_NEXT, Q_WHERE, Q_HPOS = 0, 1, 2, 3
+NQ = 4
+Q_NONE, Q_HEAP = -1, -2
+
+# float state: the cell engine's, then the bucket width and its inverse
+F_BW, F_IBW = NF, NF + 1
+NF_L = NF + 2
+# int state: the cell engine's, then shell exits, the calendar and its statistics
+(S_EXIT, S_CB, S_HSIZE, S_NCAL, S_NB, S_MOVED, S_ADVANCE, S_OVERFLOW, S_BUILDS, S_GROW) = range(NS, NS + 10)
+NS_L = NS + 10
+# parameters
+P_SHELL, P_RLIST2, P_BUCKET_EVENTS = NPAR, NPAR + 1, NPAR + 2
+NPAR_L = NPAR + 3
+I_TREE, I_PREFETCH = NIPAR, NIPAR + 1
+NIPAR_L = NIPAR + 2
+# status: a neighbour list is full (the engine widens NB and continues)
+ST_GROW = 4
+
+CODE_SHIFT = 5
+CODE_MASK = 31
+
+
+# ----------------------------------------------------------------------------------------- calendar
+@njit(inline="always")
+def _heap_up(HK, HI, CQ, k, key, p):
+    while k > 1:
+        q = k >> 1
+        if HK[q] <= key:
+            break
+        HK[k] = HK[q]
+        HI[k] = HI[q]
+        CQ[HI[k], Q_HPOS] = k
+        k = q
+    HK[k] = key
+    HI[k] = p
+    CQ[p, Q_HPOS] = k
+
+
+@njit(inline="always")
+def _heap_down(HK, HI, CQ, k, size, key, p):
+    while True:
+        c = 2 * k
+        if c > size:
+            break
+        if c < size and HK[c + 1] < HK[c]:
+            c += 1
+        if HK[c] >= key:
+            break
+        HK[k] = HK[c]
+        HI[k] = HI[c]
+        CQ[HI[k], Q_HPOS] = k
+        k = c
+    HK[k] = key
+    HI[k] = p
+    CQ[p, Q_HPOS] = k
+
+
+@njit(inline="always")
+def _heap_push(i, key, HK, HI, CQ, S):
+    size = S[S_HSIZE] + 1
+    S[S_HSIZE] = size
+    CQ[i, Q_WHERE] = Q_HEAP
+    _heap_up(HK, HI, CQ, size, key, i)
+
+
+@njit(inline="always")
+def _heap_delete(k, HK, HI, CQ, S):
+    size = S[S_HSIZE]
+    key = HK[size]
+    p = HI[size]
+    size -= 1
+    S[S_HSIZE] = size
+    if k <= size:
+        if k > 1 and key < HK[k >> 1]:
+            _heap_up(HK, HI, CQ, k, key, p)
+        else:
+            _heap_down(HK, HI, CQ, k, size, key, p)
+
+
+@njit(inline="always")
+def _list_push(i, b, BH, CQ):
+    h = BH[b]
+    CQ[i, Q_NEXT] = h
+    CQ[i, Q_PREV] = -1
+    if h >= 0:
+        CQ[h, Q_PREV] = i
+    BH[b] = i
+    CQ[i, Q_WHERE] = b
+
+
+@njit(inline="always")
+def cal_insert(i, key, HK, HI, CQ, BH, F, S):
+    """Schedule particle i (unscheduled) at time ``key`` (never earlier than the current bucket)."""
+    if not key < INF:
+        CQ[i, Q_WHERE] = Q_NONE
+        return
+    S[S_NCAL] += 1
+    x = key * F[F_IBW]
+    cb = S[S_CB]
+    nb = S[S_NB]
+    if x < cb + 1.0:
+        _heap_push(i, key, HK, HI, CQ, S)
+    elif x < cb + nb:
+        _list_push(i, np.int64(x) & (nb - 1), BH, CQ)
+    else:
+        S[S_OVERFLOW] += 1
+        _list_push(i, nb, BH, CQ)
+
+
+@njit(inline="always")
+def cal_remove(i, HK, HI, CQ, BH, S):
+    """Unschedule particle i (a no-op if it is not scheduled)."""
+    w = CQ[i, Q_WHERE]
+    if w == Q_NONE:
+        return
+    S[S_NCAL] -= 1
+    if w == Q_HEAP:
+        _heap_delete(CQ[i, Q_HPOS], HK, HI, CQ, S)
+    else:
+        p = CQ[i, Q_PREV]
+        q = CQ[i, Q_NEXT]
+        if p >= 0:
+            CQ[p, Q_NEXT] = q
+        else:
+            BH[w] = q
+        if q >= 0:
+            CQ[q, Q_PREV] = p
+    CQ[i, Q_WHERE] = Q_NONE
+
+
+@njit(inline="always")
+def cal_top(E, HK, HI, CQ, BH, F, S):
+    """The particle with the earliest scheduled event (-1 if none): advances through empty buckets,
+    moving the next bucket's list into the heap (and, when the bucket index wraps, redistributing the
+    overflow list)."""
+    nb = S[S_NB]
+    while S[S_HSIZE] == 0:
+        if S[S_NCAL] == 0:
+            return -1
+        cb = S[S_CB] + 1
+        S[S_CB] = cb
+        slot = cb & (nb - 1)
+        S[S_ADVANCE] += 1
+        if slot == 0:
+            p = BH[nb]
+            BH[nb] = -1
+            while p >= 0:
+                q = CQ[p, Q_NEXT]
+                S[S_NCAL] -= 1
+                cal_insert(p, E[p, EV_T], HK, HI, CQ, BH, F, S)
+                p = q
+        p = BH[slot]
+        BH[slot] = -1
+        while p >= 0:
+            q = CQ[p, Q_NEXT]
+            _heap_push(p, E[p, EV_T], HK, HI, CQ, S)
+            S[S_MOVED] += 1
+            p = q
+    return HI[1]
+
+
+@njit(**_JIT)
+def cal_build(t, E, HK, HI, CQ, BH, F, S, par):
+    """Empty the calendar, choose the bucket width from the mean time to the scheduled events (about
+    ``par[P_BUCKET_EVENTS]`` events per bucket) and schedule every particle at ``E[:, EV_T]``; t is the
+    current clock."""
+    n = E.shape[0]
+    tot = 0.0
+    m = 0
+    for i in range(n):
+        if E[i, EV_T] < INF:
+            tot += E[i, EV_T] - t
+            m += 1
+    if m > 0 and tot > 0.0:
+        F[F_BW] = par[P_BUCKET_EVENTS] * tot / (m * float(m))
+        F[F_IBW] = 1.0 / F[F_BW]
+    elif not F[F_BW] > 0.0:
+        F[F_BW] = 1.0
+        F[F_IBW] = 1.0
+    BH[:] = -1
+    S[S_HSIZE] = 0
+    S[S_NCAL] = 0
+    S[S_CB] = np.int64(math.floor(t * F[F_IBW])) if t > 0.0 else 0
+    S[S_BUILDS] += 1
+    for i in range(n):
+        cal_insert(i, E[i, EV_T], HK, HI, CQ, BH, F, S)
+
+
+# --------------------------------------------------------------------------- one calendar interface
+# The event loop talks to the calendar only through these: Paul's buckets, or (for comparison) the
+# cell engine's tournament tree T, whose leaf update overwrites (no removal needed).
+@njit(inline="always")
+def _next(tree, T, E, HK, HI, CQ, BH, F, S):
+    """(particle, time) of the earliest event; particle -1 if none."""
+    if tree:
+        if T[1, 0] < INF:
+            return np.int64(T[1, 1]), T[1, 0]
+        return -1, INF
+    i = cal_top(E, HK, HI, CQ, BH, F, S)
+    if i < 0:
+        return -1, INF
+    return np.int64(i), HK[1]
+
+
+@njit(inline="always")
+def _pop(tree, HK, HI, CQ, S):
+    """Take the earliest event out (it is rescheduled after it has been handled)."""
+    if not tree:
+        S[S_NCAL] -= 1
+        CQ[HI[1], Q_WHERE] = Q_NONE
+        _heap_delete(1, HK, HI, CQ, S)
+
+
+@njit(inline="always")
+def _peek(tree, T, HI, S):
+    """The particle of the earliest event if it is at hand without advancing buckets, else -1."""
+    if tree:
+        return np.int64(T[1, 1]) if T[1, 0] < INF else -1
+    return np.int64(HI[1]) if S[S_HSIZE] > 0 else -1
+
+
+@njit(inline="always")
+def _prefetch_next(p, R, E, I, NB, CQ):
+    """Hint the records of the particle whose event comes next into the caches."""
+    prefetch(R, p)
+    prefetch(E, p)
+    prefetch(I, p)
+    prefetch(NB, p)
+    prefetch(CQ, p)
+
+
+@njit(inline="always")
+def _prefetch_partners(p, R, E, I, NB, CP, CN, nc, offs):
+    """Hint the records that the next event (of particle p) will read: its neighbours' and partner's, and
+    for a shell exit the cells around its shell centre (where the new centre almost always is)."""
+    for q in range(1, NB[p, 0] + 1):
+        prefetch(R, NB[p, q] >> CODE_SHIFT)
+    if I[p, I_TYPE] == EV_COLL:
+        j = I[p, I_PART] >> CODE_SHIFT
+        prefetch(E, j)
+        prefetch(NB, j)
+    else:
+        for r in range(offs.shape[0]):
+            nx = I[p, I_CX] + offs[r, 0]
+            ny = I[p, I_CY] + offs[r, 1]
+            nz = I[p, I_CZ] + offs[r, 2]
+            nx = nx + nc[0] if nx < 0 else (nx - nc[0] if nx >= nc[0] else nx)
+            ny = ny + nc[1] if ny < 0 else (ny - nc[1] if ny >= nc[1] else ny)
+            nz = nz + nc[2] if nz < 0 else (nz - nc[2] if nz >= nc[2] else nz)
+            c = nx + nc[0] * (ny + nc[1] * nz)
+            prefetch(CP, c)
+            prefetch(CN, c)
+
+
+@njit(inline="always")
+def _reschedule(i, tree, T, E, HK, HI, CQ, BH, F, S):
+    """(Re)schedule particle i at ``E[i, EV_T]``."""
+    if tree:
+        tree_update(T, i, E[i, EV_T])
+    else:
+        cal_remove(i, HK, HI, CQ, BH, S)
+        cal_insert(i, E[i, EV_T], HK, HI, CQ, BH, F, S)
+
+
+@njit(**_JIT)
+def calendar_build(tree, t, T, E, HK, HI, CQ, BH, F, S, par):
+    """Rebuild the calendar in use from ``E[:, EV_T]``."""
+    if tree:
+        P = T.shape[0] // 2
+        n = E.shape[0]
+        for i in range(P):
+            T[P + i, 1] = i
+            T[P + i, 0] = E[i, EV_T] if i < n else INF
+        tree_fill(T)
+    else:
+        cal_build(t, E, HK, HI, CQ, BH, F, S, par)
+
+
+# ------------------------------------------------------------------------------------ predictions
+@njit(inline="always")
+def exit_time(i, R, E, dsh2):
+    """Time until particle i (synced) is ``delta`` (dsh2 = delta^2) from its shell centre: the positive root
+    of |d + v tau|^2 = delta^2, d = r - c, in the cancellation-free form; 0 if it is (by round-off) out."""
+    dx = R[i, X] - E[i, CX]
+    dy = R[i, Y] - E[i, CY]
+    dz = R[i, Z] - E[i, CZ]
+    vx = R[i, VX]
+    vy = R[i, VY]
+    vz = R[i, VZ]
+    v2 = vx * vx + vy * vy + vz * vz
+    if not v2 > 0.0:
+        return INF
+    b = dx * vx + dy * vy + dz * vz
+    a = max(dsh2 - (dx * dx + dy * dy + dz * dz), 0.0)
+    sq = math.sqrt(b * b + v2 * a)
+    return a / (b + sq) if b > 0.0 else (sq - b) / v2
+
+
+@njit(inline="always")
+def predict(i, t, R, E, I, NB, SH, sig2, dsh2, W, J, F, check):
+    """Particle i's next event (i synced to t): the earlier of its shell exit and its first collision
+    with a listed neighbour (gathered, then evaluated branch-free by the shared
+    :func:`~deltagas.md._kernels.contact_times`).  Stores time, type, partner entry and the partner's
+    counter; the caller reschedules."""
+    best = t + exit_time(i, R, E, dsh2)
+    typ = EV_EXIT
+    part = -1
+    nn = NB[i, 0]
+    for q in range(nn):
+        e = NB[i, q + 1]
+        j = e >> CODE_SHIFT
+        code = e & CODE_MASK
+        W[W_X, q] = R[j, X]
+        W[W_Y, q] = R[j, Y]
+        W[W_Z, q] = R[j, Z]
+        W[W_VX, q] = R[j, VX]
+        W[W_VY, q] = R[j, VY]
+        W[W_VZ, q] = R[j, VZ]
+        W[W_TL, q] = R[j, TL]
+        W[W_SX, q] = SH[code, 0]
+        W[W_SY, q] = SH[code, 1]
+        W[W_SZ, q] = SH[code, 2]
+        J[q] = e
+    contact_times(nn, t, R[i, X], R[i, Y], R[i, Z], R[i, VX], R[i, VY], R[i, VZ], W, sig2)
+    for q in range(nn):
+        tt = t + W[W_TC, q]
+        if tt < best:
+            best = tt
+            part = J[q]
+            typ = EV_COLL
+    if check:
+        minc = INF
+        for q in range(nn):
+            minc = min(minc, W[W_C, q])
+        if minc / sig2 < F[F_MINC]:
+            F[F_MINC] = minc / sig2
+    E[i, EV_T] = best
+    I[i, I_TYPE] = typ
+    I[i, I_PART] = part
+    if typ == EV_COLL:
+        E[i, EV_CNT] = R[part >> CODE_SHIFT, CNT]
+
+
+# --------------------------------------------------------------------------------- neighbour lists
+@njit(**_JIT)
+def shift_table(box):
+    """SH[code] = (o_x L_x, o_y L_y, o_z L_z) for the 27 image codes."""
+    SH = np.zeros((32, 3))
+    for oz in range(-1, 2):
+        for oy in range(-1, 2):
+            for ox in range(-1, 2):
+                c = (ox + 1) + 3 * (oy + 1) + 9 * (oz + 1)
+                SH[c, 0] = ox * box[0]
+                SH[c, 1] = oy * box[1]
+                SH[c, 2] = oz * box[2]
+    return SH
+
+
+@njit(inline="always")
+def collect(i, px, py, pz, cx, cy, cz, CP, CN, box, nc, offs, rl2, TMP):
+    """Entries (k << 5 | image code) of every particle k != i whose shell centre is closer than r_list
+    (rl2 = r_list^2) to the point p (i's new centre, in cell (cx, cy, cz)), from the 3^d cells around it.
+    Returns their number; stops storing past ``TMP.shape[0]`` (the caller then widens the lists)."""
+    m = 0
+    cap = TMP.shape[0]
+    for r in range(offs.shape[0]):
+        nx = cx + offs[r, 0]
+        ny = cy + offs[r, 1]
+        nz = cz + offs[r, 2]
+        ix = 0
+        iy = 0
+        iz = 0
+        if nx < 0:
+            nx += nc[0]
+            ix = -1
+        elif nx >= nc[0]:
+            nx -= nc[0]
+            ix = 1
+        if ny < 0:
+            ny += nc[1]
+            iy = -1
+        elif ny >= nc[1]:
+            ny -= nc[1]
+            iy = 1
+        if nz < 0:
+            nz += nc[2]
+            iz = -1
+        elif nz >= nc[2]:
+            nz -= nc[2]
+            iz = 1
+        code = (ix + 1) + 3 * (iy + 1) + 9 * (iz + 1)
+        qx = px - ix * box[0]
+        qy = py - iy * box[1]
+        qz = pz - iz * box[2]
+        c = nx + nc[0] * (ny + nc[1] * nz)
+        for s in range(CN[c]):
+            dx = qx - CP[c, s, 0]
+            dy = qy - CP[c, s, 1]
+            dz = qz - CP[c, s, 2]
+            k = np.int64(CP[c, s, 3])
+            if dx * dx + dy * dy + dz * dz < rl2 and k != i:
+                if m < cap:
+                    TMP[m] = (np.int32(k) << CODE_SHIFT) | code
+                m += 1
+    return m
+
+
+@njit(inline="always")
+def cell_add(i, c, CP, CN, E):
+    """Put particle i's shell centre into cell c (the caller made sure there is room)."""
+    s = CN[c]
+    CP[c, s, 0] = E[i, CX]
+    CP[c, s, 1] = E[i, CY]
+    CP[c, s, 2] = E[i, CZ]
+    CP[c, s, 3] = i
+    CN[c] = s + 1
+
+
+@njit(inline="always")
+def cell_del(i, c, CP, CN):
+    """Take particle i out of cell c (the last entry fills the gap)."""
+    m = CN[c] - 1
+    for s in range(m + 1):
+        if CP[c, s, 3] == i:
+            for a in range(4):
+                CP[c, s, a] = CP[c, m, a]
+            break
+    CN[c] = m
+
+
+@njit(**_JIT)
+def fill_cells(R, E, I, CP, CN, box, clen, nc):
+    """Wrap every position into the box (counting images), make it the particle's shell centre and bin
+    the centres into the cells.  Returns the fullest cell's count; if it exceeds ``CP.shape[1]`` the
+    cells are unusable (widen, call again)."""
+    CN[:] = 0
+    cap = CP.shape[1]
+    most = 0
+    for i in range(R.shape[0]):
+        c = wrap_and_bin(i, R, I, box, clen, nc)
+        I[i, I_CID] = c
+        E[i, CX] = R[i, X]
+        E[i, CY] = R[i, Y]
+        E[i, CZ] = R[i, Z]
+        if CN[c] < cap:
+            cell_add(i, c, CP, CN, E)
+        else:
+            CN[c] += 1
+        most = max(most, CN[c])
+    return most
+
+
+@njit(**_JIT)
+def build_lists(R, E, I, NB, CP, CN, box, nc, offs, rl2, TMP):
+    """Every particle's neighbour list from scratch (shell centres in place, :func:`fill_cells`).  Returns
+    the longest list; if it exceeds ``NB.shape[1]`` nothing usable was written (widen, call again)."""
+    n = R.shape[0]
+    cap = NB.shape[1] - 1
+    longest = 0
+    for i in range(n):
+        m = collect(i, E[i, CX], E[i, CY], E[i, CZ], I[i, I_CX], I[i, I_CY], I[i, I_CZ], CP, CN, box, nc, offs,
+                    rl2, TMP)
+        longest = max(longest, m)
+        if m <= cap:
+            for q in range(m):
+                NB[i, q + 1] = TMP[q]
+            NB[i, 0] = m
+    return longest
+
+
+@njit(inline="always")
+def _drop(k, e, NB):
+    """Remove entry e from k's list (the last entry fills the gap)."""
+    nn = NB[k, 0]
+    for q in range(1, nn + 1):
+        if NB[k, q] == e:
+            NB[k, q] = NB[k, nn]
+            NB[k, 0] = nn - 1
+            return
+
+
+@njit(inline="always")
+def _has(a, lo, hi, e):
+    for q in range(lo, hi):
+        if a[q] == e:
+            return True
+    return False
+
+
+@njit(inline="always")
+def _wrapped(x, L):
+    """(x wrapped into [0, L], image change) for a coordinate at most L outside."""
+    if x >= L:
+        return x - L, 1
+    if x < 0.0:
+        return x + L, -1
+    return x, 0
+
+
+@njit(inline="always")
+def _cell_of(x, a, clen, nc):
+    c = np.int64(x / clen[a])
+    return min(max(c, np.int64(0)), nc[a] - 1)
+
+
+REBUILT, GROW_LISTS, GROW_CELLS = 0, 1, 2
+
+
+@njit(inline="always")
+def rebuild(i, R, E, I, NB, CP, CN, box, clen, nc, offs, rl2, TMP):
+    """Shell exit of particle i (synced): wrap its position into the box, make it the new shell centre and
+    rebuild its list, keeping the lists symmetric: only the partners whose entry changed are touched
+    (dropped from or added to).  Returns REBUILT, or GROW_CELLS / GROW_LISTS, with nothing changed, if its
+    new cell or a list (``NB[k, 0]`` the length of k's list, ``NB[k, 1:]`` its entries) would overflow;
+    calling again after widening does the job."""
+    cap = NB.shape[1] - 1
+    x, jx = _wrapped(R[i, X], box[0])
+    y, jy = _wrapped(R[i, Y], box[1])
+    z, jz = _wrapped(R[i, Z], box[2])
+    c0 = _cell_of(x, 0, clen, nc)
+    c1 = _cell_of(y, 1, clen, nc)
+    c2 = _cell_of(z, 2, clen, nc)
+    cid = c0 + nc[0] * (c1 + nc[1] * c2)
+    old = I[i, I_CID]
+    if cid != old and CN[cid] >= CP.shape[1]:
+        return GROW_CELLS
+    m = collect(i, x, y, z, c0, c1, c2, CP, CN, box, nc, offs, rl2, TMP)
+    if m > cap:
+        return GROW_LISTS
+    # room for the new entries in every new partner's list?  (count them in its length, undo on failure)
+    n_old = NB[i, 0]
+    ok = True
+    for q in range(m):
+        if not _has(NB[i], 1, n_old + 1, TMP[q]):
+            k = TMP[q] >> CODE_SHIFT
+            NB[k, 0] += 1
+            if NB[k, 0] > cap:
+                ok = False
+    for q in range(m):
+        if not _has(NB[i], 1, n_old + 1, TMP[q]):
+            NB[TMP[q] >> CODE_SHIFT, 0] -= 1
+    if not ok:
+        return GROW_LISTS
+    # commit: partners gone, partners new, i's list, the wrapped position as the new centre, its cell
+    for q in range(1, n_old + 1):
+        e = NB[i, q]
+        if not _has(TMP, 0, m, e):
+            _drop(e >> CODE_SHIFT, (np.int32(i) << CODE_SHIFT) | (26 - (e & CODE_MASK)), NB)
+    for q in range(m):
+        e = TMP[q]
+        if not _has(NB[i], 1, n_old + 1, e):
+            k = e >> CODE_SHIFT
+            nk = NB[k, 0] + 1
+            NB[k, nk] = (np.int32(i) << CODE_SHIFT) | (26 - (e & CODE_MASK))
+            NB[k, 0] = nk
+    for q in range(m):
+        NB[i, q + 1] = TMP[q]
+    NB[i, 0] = m
+    R[i, X] = x
+    R[i, Y] = y
+    R[i, Z] = z
+    I[i, I_IX] += jx
+    I[i, I_IX + 1] += jy
+    I[i, I_IX + 2] += jz
+    cell_del(i, old, CP, CN)
+    E[i, CX] = x
+    E[i, CY] = y
+    E[i, CZ] = z
+    cell_add(i, cid, CP, CN, E)
+    I[i, I_CID] = cid
+    I[i, I_CX] = c0
+    I[i, I_CY] = c1
+    I[i, I_CZ] = c2
+    return REBUILT
+
+
+# ------------------------------------------------------------------------------------ set-up, order
+@njit(**_JIT)
+def init_events(R, E, I, NB, SH, T, HK, HI, CQ, BH, par, ipar, F, S):
+    """Predict every particle's next event at the current clock and build the calendar."""
+    n = R.shape[0]
+    t = F[F_T]
+    sig2 = par[P_SIGMA] ** 2
+    dsh2 = par[P_SHELL] ** 2
+    W = np.empty((NW, max(1, NB.shape[1])))
+    J = np.empty(max(1, NB.shape[1]), dtype=np.int64)
+    check = ipar[I_CHECK] != 0
+    for i in range(n):
+        _sync(R, i, t)
+    for i in range(n):
+        predict(i, t, R, E, I, NB, SH, sig2, dsh2, W, J, F, check)
+    for i in range(n):
+        CQ[i, Q_WHERE] = Q_NONE
+    calendar_build(ipar[I_TREE] != 0, t, T, E, HK, HI, CQ, BH, F, S, par)
+
+
+@njit(**_JIT)
+def renormalise(t, R, E, T, HK, HI, CQ, BH, par, ipar, F, S):
+    """Stream every particle to time t, shift the clock so that t becomes 0, rebuild the calendar."""
+    stream_all(R, t)
+    for i in range(R.shape[0]):
+        E[i, EV_T] -= t
+        E[i, TLAST] -= t
+    shift_origin(t, F, S)
+    calendar_build(ipar[I_TREE] != 0, 0.0, T, E, HK, HI, CQ, BH, F, S, par)
+
+
+@njit(inline="always")
+def _spread(x, dim):
+    """The bits of x spread out with dim - 1 zeros between them (Morton interleaving)."""
+    r = np.int64(0)
+    for b in range(21 if dim == 3 else 31):
+        r |= ((x >> b) & 1) << (dim * b)
+    return r
+
+
+@njit(**_JIT)
+def morton_keys(I, dim):
+    """Z-curve index of every particle's centre cell."""
+    n = I.shape[0]
+    key = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        k = _spread(np.int64(I[i, I_CX]), dim) | (_spread(np.int64(I[i, I_CY]), dim) << 1)
+        if dim == 3:
+            k |= _spread(np.int64(I[i, I_CZ]), dim) << 2
+        key[i] = k
+    return key
+
+
+@njit(**_JIT)
+def sort_particles(R, E, I, NB, CP, CN, dim):
+    """Renumber the particles in the Morton order of their centre cells (stable), so that neighbours are
+    close in memory; ``I[:, I_ID]`` keeps each particle's original number, list entries and partners are
+    renumbered, the cell lists rebuilt.  The calendar must be rebuilt afterwards (renormalise does)."""
+    n = R.shape[0]
+    perm = np.argsort(morton_keys(I, dim), kind="mergesort")  # perm[new] = old
+    inv = np.empty(n, dtype=np.int64)
+    for q in range(n):
+        inv[perm[q]] = q
+    tmp = R[perm]
+    R[:, :] = tmp
+    tmpe = E[perm]
+    E[:, :] = tmpe
+    tmpi = I[perm]
+    for q in range(n):
+        p = tmpi[q, I_PART]
+        if p >= 0:
+            tmpi[q, I_PART] = (np.int32(inv[p >> CODE_SHIFT]) << CODE_SHIFT) | (p & CODE_MASK)
+    I[:, :] = tmpi
+    tmpn = NB[perm]
+    for q in range(n):
+        for r in range(1, tmpn[q, 0] + 1):
+            e = tmpn[q, r]
+            tmpn[q, r] = (np.int32(inv[e >> CODE_SHIFT]) << CODE_SHIFT) | (e & CODE_MASK)
+    NB[:, :] = tmpn
+    CN[:] = 0
+    for q in range(n):  # refill the cells, each in increasing slot order
+        cell_add(q, I[q, I_CID], CP, CN, E)
+
+
+# ------------------------------------------------------------------------------------ event loop
+ST_RENORM = 5  # internal: the chunk stops for a renormalisation (and perhaps a re-sort)
+
+
+@njit(_nrt=False, cache=True, error_model="numpy", nogil=True)
+def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par, ipar, F, S, log, W, J, TMP,
+            t_stop, max_events):
+    """The event loop proper, compiled without reference counting (no allocation here: the workspaces W,
+    J, TMP come from :func:`run_events`).  Processes events until the next one is at or after ``t_stop``,
+    ``max_events`` have been processed, a guard trips, a list needs widening, or a renormalisation is
+    due (ST_RENORM).  Returns (status, clock time reached, events processed)."""
+    alpha = par[P_ALPHA]
+    delta = par[P_DELTA]
+    sigma = par[P_SIGMA]
+    mass = par[P_MASS]
+    sig2 = sigma * sigma
+    dsh2 = par[P_SHELL] ** 2
+    rl2 = par[P_RLIST2]
+    tol = par[P_OVERLAP_TOL]
+    tau = par[P_COLLAPSE_TAU]
+    check = ipar[I_CHECK] != 0
+    ncollapse = ipar[I_COLLAPSE_COUNT]
+    renorm_every = ipar[I_RENORM_EVERY]
+    tree = ipar[I_TREE] != 0
+    prefetching = ipar[I_PREFETCH] != 0
+    Lx = box[0]
+    Ly = box[1]
+    Lz = box[2]
+
+    t = F[F_T]
+    nev = 0
+    status = ST_TIME
+    while True:
+        i, te = _next(tree, T, E, HK, HI, CQ, BH, F, S)
+        if not te < t_stop:  # also stops on an empty calendar
+            break
+        if nev >= max_events:
+            status = ST_EVENTS
+            break
+        _pop(tree, HK, HI, CQ, S)
+        if prefetching:
+            nx = _peek(tree, T, HI, S)
+            if nx >= 0:
+                _prefetch_next(nx, R, E, I, NB, CQ)
+        t = te
+        nev += 1
+        S[S_EVENTS] += 1
+        if I[i, I_TYPE] == EV_COLL:
+            j = np.int64(I[i, I_PART] >> CODE_SHIFT)
+            _sync(R, i, t)
+            if R[j, CNT] != E[i, EV_CNT]:
+                # ---------------------------------------------------------------- stale: predict again
+                S[S_STALE] += 1
+                predict(i, t, R, E, I, NB, SH, sig2, dsh2, W, J, F, check)
+                _reschedule(i, tree, T, E, HK, HI, CQ, BH, F, S)
+            else:
+                # ---------------------------------------------------------------- collision (2.7)-(2.8)
+                _sync(R, j, t)
+                r = collide_pair(i, j, t, R, I, Lx, Ly, Lz, alpha, delta, sigma, mass, F, S, log)
+                ci = False
+                cj = False
+                if r >= 0.0:
+                    R[i, CNT] += 1.0
+                    R[j, CNT] += 1.0
+                    ci = collapse_guard(i, t, E, TLAST, I, tau, ncollapse)
+                    cj = collapse_guard(j, t, E, TLAST, I, tau, ncollapse)
+                    if check and r * r - sig2 < -tol * sig2:
+                        status = ST_OVERLAP
+                        record_pair(S, I, i, j)
+                # (a grazing contact, r < 0, reached receding by round-off: no collision, both re-predicted)
+                predict(i, t, R, E, I, NB, SH, sig2, dsh2, W, J, F, check)
+                predict(j, t, R, E, I, NB, SH, sig2, dsh2, W, J, F, check)
+                _reschedule(i, tree, T, E, HK, HI, CQ, BH, F, S)
+                _reschedule(j, tree, T, E, HK, HI, CQ, BH, F, S)
+                if ci or cj:
+                    status = ST_COLLAPSE
+                    record_pair(S, I, i, j)
+                    break
+                if status == ST_OVERLAP:
+                    break
+        else:
+            # -------------------------------------------------------------------- shell exit: new list
+            S[S_EXIT] += 1
+            _sync(R, i, t)
+            res = rebuild(i, R, E, I, NB, CP, CN, box, clen, nc, offs, rl2, TMP)
+            if res != REBUILT:
+                S[S_GROW] = res
+                S[S_EXIT] -= 1
+                S[S_EVENTS] -= 1
+                nev -= 1
+                E[i, EV_T] = t  # the exit is handled again once the lists are wider
+                I[i, I_TYPE] = EV_EXIT
+                _reschedule(i, tree, T, E, HK, HI, CQ, BH, F, S)
+                status = ST_GROW
+                break
+            predict(i, t, R, E, I, NB, SH, sig2, dsh2, W, J, F, check)
+            _reschedule(i, tree, T, E, HK, HI, CQ, BH, F, S)
+        if prefetching:
+            nx = _peek(tree, T, HI, S)
+            if nx >= 0:
+                _prefetch_partners(nx, R, E, I, NB, CP, CN, nc, offs)
+        if check and F[F_MINC] < -tol:
+            status = ST_OVERLAP
+            break
+        S[S_SINCE] += 1
+        S[S_SINCE_SORT] += 1
+        if S[S_SINCE] >= renorm_every:
+            status = ST_RENORM
+            break
+    return status, t, nev
+
+
+@njit(**_JIT)
+def run_events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par, ipar, F, S, log, t_stop,
+               max_events, dim):
+    """Process events in time order until the next one is at or after ``t_stop`` (clock units) or
+    ``max_events`` have been processed, or a guard trips, or a list needs widening (status ST_GROW).  On
+    return every particle has been streamed to the stop time and the clock reset to 0 there.  Returns
+    the status."""
+    cap = max(1, NB.shape[1])
+    W = np.empty((NW, cap))  # prediction workspace (allocated once per call)
+    J = np.empty(cap, dtype=np.int64)
+    TMP = np.empty(cap + 1, dtype=np.int32)
+    sort_every = ipar[I_SORT_EVERY]
+    while True:
+        status, t, nev = _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par, ipar, F,
+                                 S, log, W, J, TMP, t_stop, max_events)
+        max_events -= nev
+        if status == ST_TIME:
+            t = t_stop if t_stop < INF else t
+        # re-sort when due, at any renormalisation (also the one that ends the call: runs made of many
+        # short calls are re-sorted as often as one long call)
+        if sort_every > 0 and S[S_SINCE_SORT] >= sort_every:
+            sort_particles(R, E, I, NB, CP, CN, dim)
+            S[S_SINCE_SORT] = 0
+            S[S_SORTS] += 1
+        renormalise(t, R, E, T, HK, HI, CQ, BH, par, ipar, F, S)
+        if status != ST_RENORM:
+            break
+        t_stop -= t
+    S[S_STATUS] = status
+    return status

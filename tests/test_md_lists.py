@@ -1,0 +1,236 @@
+"""The neighbour-list engine's kernels against slow, obvious references: the bucketed calendar against a
+dictionary, the lists against all pairs and images of shell centres, the shell-exit time against the
+geometry, the Morton order against bit interleaving in Python, the calendars and the prefetch hint
+against each other (same trajectory bit for bit), widening of full lists and cells."""
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+from deltagas.md import EventDrivenMD, NeighbourListMD, random_configuration
+from deltagas.md import _nlist_kernels as L
+
+
+def lists_engine(n=300, phi=0.3, dim=2, alpha=0.9, delta=0.2, seed=3, **kw):
+    conf = random_configuration(n, phi, dim, seed=seed, melt=3)
+    return EventDrivenMD.from_configuration(conf, alpha=alpha, delta=delta, engine="lists", **kw)
+
+
+# ------------------------------------------------------------------------------------ calendar
+def _calendar(n, nb, bucket_events=4.0):
+    HK = np.zeros(n + 1)
+    HI = np.zeros(n + 1, dtype=np.int32)
+    CQ = np.full((n, L.NQ), -1, dtype=np.int32)
+    BH = np.full(nb + 1, -1, dtype=np.int32)
+    F = np.zeros(L.NF_L)
+    S = np.zeros(L.NS_L, dtype=np.int64)
+    S[L.S_NB] = nb
+    par = np.zeros(L.NPAR_L)
+    par[L.P_BUCKET_EVENTS] = bucket_events
+    return HK, HI, CQ, BH, F, S, par
+
+
+@pytest.mark.parametrize("nb", [16, 1024])
+def test_bucket_calendar_pops_in_time_order_like_a_dictionary(nb):
+    """Random schedule / reschedule / unschedule (some events far beyond the bucket ring, some never):
+    the calendar's earliest event is always the reference's minimum and it holds the same events.  With
+    16 buckets most events live in the overflow list and are redistributed at every wrap."""
+    rng = np.random.default_rng(5)
+    n = 400
+    HK, HI, CQ, BH, F, S, par = _calendar(n, nb)
+    E = np.zeros((n, L.NEV))
+    E[:, L.EV_T] = rng.exponential(1.0, n)
+    E[rng.random(n) < 0.05, L.EV_T] = np.inf
+    L.cal_build(0.0, E, HK, HI, CQ, BH, F, S, par)
+    ref = {i: E[i, L.EV_T] for i in range(n) if np.isfinite(E[i, L.EV_T])}
+    t = 0.0
+    for step in range(6000):
+        assert S[L.S_NCAL] == len(ref)
+        i = L.cal_top(E, HK, HI, CQ, BH, F, S)
+        if not ref:
+            assert i == -1
+            break
+        k = min(ref, key=ref.get)
+        assert i == k and HK[1] == ref[k]
+        t = ref.pop(k)
+        L._pop(False, HK, HI, CQ, S)
+        # its next event: soon, late (overflow) or never
+        u = rng.random()
+        E[i, L.EV_T] = t + (rng.exponential(1.0) if u < 0.9 else 50.0 * rng.random() if u < 0.97 else np.inf)
+        L._reschedule(i, False, np.zeros((2, 2)), E, HK, HI, CQ, BH, F, S)
+        if np.isfinite(E[i, L.EV_T]):
+            ref[i] = E[i, L.EV_T]
+        # someone else's event moves (a collision partner's) or disappears
+        j = int(rng.integers(n))
+        E[j, L.EV_T] = t + rng.exponential(2.0) if rng.random() < 0.9 else np.inf
+        L._reschedule(j, False, np.zeros((2, 2)), E, HK, HI, CQ, BH, F, S)
+        ref.pop(j, None)
+        if np.isfinite(E[j, L.EV_T]):
+            ref[j] = E[j, L.EV_T]
+    assert S[L.S_OVERFLOW] > 0 and S[L.S_ADVANCE] > 100
+
+
+def test_calendars_and_the_prefetch_hint_change_nothing(dim):
+    """The tournament tree and Paul's buckets pop the same events (times are distinct), and prefetching
+    is only a hint: the three runs are the same trajectory bit for bit."""
+    conf = random_configuration(400, 0.3, dim, seed=4, melt=2)
+    runs = []
+    for kw in ({}, {"calendar": "tree"}, {"prefetch": False}):
+        e = EventDrivenMD.from_configuration(conf, alpha=0.8, delta=0.3, engine="lists", **kw)
+        e.run(events=40_000)
+        runs.append(e)
+    for e in runs[1:]:
+        assert np.array_equal(e.positions, runs[0].positions) and np.array_equal(e.velocities, runs[0].velocities)
+        assert e.counters["collisions"] == runs[0].counters["collisions"]
+    assert runs[0].counters["bucket_advances"] > 0
+
+
+# ------------------------------------------------------------------------------------ neighbour lists
+def reference_lists(e):
+    """Every (partner slot, image offset) whose shell centre is within r_list of each slot's centre: all
+    pairs, all 3^d images."""
+    d = e.dim
+    c = e.E[:, L.CX:L.CX + d]
+    rl2 = e._par[L.P_RLIST2]
+    out = [set() for _ in range(e.n)]
+    for o in itertools.product((-1, 0, 1), repeat=d):
+        diff = c[:, None, :] - (c[None, :, :] + np.array(o) * e.box)
+        close = np.sum(diff * diff, axis=-1) < rl2
+        np.fill_diagonal(close, False)
+        for i, k in zip(*np.nonzero(close)):
+            out[i].add((int(k), o))
+    return out
+
+
+def engine_lists(e):
+    d = e.dim
+    out = []
+    for i in range(e.n):
+        s = set()
+        for q in range(1, e.NB[i, 0] + 1):
+            k, code = int(e.NB[i, q]) >> L.CODE_SHIFT, int(e.NB[i, q]) & L.CODE_MASK
+            o = (code % 3 - 1, code // 3 % 3 - 1, code // 9 - 1)
+            assert d == 3 or o[2] == 0
+            s.add((k, o[:d]))
+        assert len(s) == e.NB[i, 0]  # no entry twice
+        out.append(s)
+    return out
+
+
+def assert_lists_exact(e):
+    """The lists are exactly the reference's, every particle is inside its shell, the cells hold every
+    centre once, in its cell."""
+    assert engine_lists(e) == reference_lists(e)
+    d = e.dim
+    disp = np.linalg.norm(e.R[:, :d] - e.E[:, L.CX:L.CX + d], axis=1)
+    assert disp.max() <= e._par[L.P_SHELL] * (1 + 1e-9)
+    seen = []
+    for c in range(e.CN.size):
+        for s in range(e.CN[c]):
+            k = int(e.CP[c, s, 3])
+            assert e.I[k, L.I_CID] == c and np.array_equal(e.CP[c, s, :3], e.E[k, L.CX:L.CZ + 1])
+            seen.append(k)
+    assert sorted(seen) == list(range(e.n))
+
+
+@pytest.mark.parametrize("phi,shell,ncells", [(0.3, None, None), (0.05, 3.0, None), (0.2, None, 2), (0.2, None, 1)])
+def test_lists_are_all_pairs_within_r_list_after_many_rebuilds(dim, phi, shell, ncells):
+    """After construction and after thousands of shell exits (and re-sorts), each list holds exactly the
+    particles (and periodic images: with 1 or 2 cells per axis several images of one partner) whose
+    shell centres are closer than r_list."""
+    conf = random_configuration(120 if dim == 2 else 200, phi, dim, seed=7, melt=2)
+    kw = {} if shell is None else {"shell": shell}
+    if ncells is not None:
+        kw["cell_min"] = conf.box[0] / (ncells + 0.5)
+        kw["shell"] = min(conf.box[0] / (ncells + 0.5), 2.5)
+    e = EventDrivenMD.from_configuration(conf, alpha=0.9, delta=0.2, engine="lists", **kw)
+    assert ncells is None or np.all(e.nc[:dim] == ncells)
+    assert_lists_exact(e)
+    for _ in range(4):
+        e.run(events=3000)
+        assert_lists_exact(e)
+    assert e.counters["exits"] > 3000 and e.counters["sorts"] >= 1
+
+
+def test_shell_exit_time_is_where_the_particle_reaches_the_shell(dim):
+    rng = np.random.default_rng(2)
+    R = np.zeros((200, L.NEV))
+    E = np.zeros((200, L.NEV))
+    delta = 0.3
+    for i in range(200):
+        d = rng.normal(size=dim)
+        R[i, :dim] = d / np.linalg.norm(d) * delta * rng.random() + 5.0
+        E[i, L.CX:L.CX + dim] = 5.0
+        R[i, 3:3 + dim] = rng.normal(size=dim) * rng.uniform(0.01, 10.0)
+        tau = L.exit_time(i, R, E, delta**2)
+        x = R[i, :dim] + tau * R[i, 3:3 + dim]
+        assert np.linalg.norm(x - 5.0) == pytest.approx(delta, rel=1e-12)
+        v = R[i, 3:3 + dim]
+        assert np.dot(x - 5.0, v) > 0  # leaving, not entering
+    R[0, 3:6] = 0.0
+    assert L.exit_time(0, R, E, delta**2) == np.inf
+
+
+def test_morton_order_interleaves_the_cell_bits(dim):
+    rng = np.random.default_rng(1)
+    I = np.zeros((500, L.NI), dtype=np.int32)
+    I[:, L.I_CX:L.I_CX + dim] = rng.integers(0, 1 << 9, size=(500, dim))
+    keys = L.morton_keys(I, dim)
+    for q in range(500):
+        ref = 0
+        for b in range(9):
+            for a in range(dim):
+                ref |= ((int(I[q, L.I_CX + a]) >> b) & 1) << (dim * b + a)
+        assert keys[q] == ref
+
+
+def test_sorting_renumbers_without_changing_the_state(dim):
+    """A re-sort permutes the storage: by original number the positions, velocities, centres and lists
+    (as sets of original numbers and images) are the same, and the calendar is rebuilt consistently."""
+    e = lists_engine(300, 0.3, dim)
+    e.run(events=2000)
+    before = (e.positions, e.velocities, engine_lists(e), e.ident.copy())
+
+    def by_id(lists, ident):
+        return {int(ident[i]): {(int(ident[k]), o) for k, o in s} for i, s in enumerate(lists)}
+
+    L.sort_particles(e.R, e.E, e.I, e.NB, e.CP, e.CN, dim)
+    L.renormalise(0.0, e.R, e.E, e.T, e.HK, e.HI, e.CQ, e.BH, e._par, e._ipar, e.F, e.S)
+    assert not np.array_equal(e.ident, before[3])  # really permuted
+    assert np.array_equal(e.positions, before[0]) and np.array_equal(e.velocities, before[1])
+    assert by_id(engine_lists(e), e.ident) == by_id(before[2], before[3])
+    assert_lists_exact(e)
+    keys = L.morton_keys(e.I, dim)
+    assert np.all(np.diff(keys) >= 0)
+    e.run(events=2000)
+    assert_lists_exact(e)
+
+
+def test_full_lists_and_cells_are_widened(dim):
+    """Start with lists and cells too small for the run: the engine widens them (state unchanged), the
+    lists stay exact, the physics is the same as with room to spare (same collisions to round-off)."""
+    conf = random_configuration(200, 0.35 if dim == 2 else 0.3, dim, seed=9, melt=2)
+    big = EventDrivenMD.from_configuration(conf, engine="lists", log_collisions=300)
+    small = EventDrivenMD.from_configuration(conf, engine="lists", log_collisions=300)
+    longest = int(small.NB[:, 0].max())
+    small.NB = np.ascontiguousarray(small.NB[:, :longest + 1])
+    most = int(small.CN.max())
+    small.CP = np.ascontiguousarray(small.CP[:, :most])
+    for e in (big, small):
+        while e.n_collisions < 300 or e is small and e.n_events < 300_000 and (
+                small.CP.shape[1] == most or small.NB.shape[1] == longest + 1):
+            e.run(events=1000)
+    assert small.NB.shape[1] > longest + 1 and small.CP.shape[1] > most
+    assert_lists_exact(small)
+    a, b = big.collision_log(), small.collision_log()
+    assert np.array_equal(a["i"], b["i"]) and np.array_equal(a["j"], b["j"])
+    np.testing.assert_allclose(a["t"], b["t"], rtol=1e-9)
+
+
+def test_shell_is_reduced_to_fit_small_boxes():
+    e = NeighbourListMD([[0.5, 0.5], [1.75, 1.75]], [[1.0, 0.0], [0.0, 1.0]], 2.5, shell=4.0)
+    assert e.shell < 2.5 and math.isclose(e.shell, 2.5, rel_tol=1e-5)
+    e.run(10.0)
+    assert e.min_distance()[0] >= 1.0 - 1e-10
