@@ -294,6 +294,11 @@ class EventDrivenMD:
             self.assert_no_overlap()
         return int(self.S[K.S_EVENTS]) - e0
 
+    def sort(self):
+        """Renumber the particles in spatial order now (the engine also does it every
+        ``config.MD_RENORM_EVENTS_PER_PARTICLE`` events per particle); changes no physics, only memory order."""
+        self._sort()
+
     def set_velocities(self, velocities):
         """Replace all velocities (e.g. a new Maxwellian) and re-predict every event."""
         vel = np.asarray(velocities, dtype=float)
@@ -502,6 +507,10 @@ class CellListMD(EventDrivenMD):
     def _invalidate(self):
         self.I[:, K.I_COUNT] += 1
 
+    def _sort(self):
+        K.sort_particles(self.R, self.E, self.I, self.head, self.nxt)
+        K.renormalise(0.0, self.R, self.E, self.T, self.F, self.S)
+
     def rebuild(self):
         """Rebuild cell lists and the calendar from the current positions and velocities (after they were
         edited in place).  Does not check for overlaps (see :meth:`assert_no_overlap`)."""
@@ -675,6 +684,11 @@ class NeighbourListMD(EventDrivenMD):
 
     def _invalidate(self):
         self.R[:, L.CNT] += 1.0
+
+    def _sort(self):
+        L.sort_particles(self.R, self.E, self.I, self.NB, self.CP, self.CN, self.dim)
+        L.renormalise(0.0, self.R, self.E, self.T, self.HK, self.HI, self.CQ, self.BH, self._par, self._ipar, self.F,
+                      self.S)
 
     def rebuild(self):
         """Rebuild shell centres, lists and the calendar from the current positions and velocities (after
