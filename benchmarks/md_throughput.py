@@ -7,6 +7,8 @@ earlier one) measured in the same run.
     python benchmarks/md_throughput.py --dims 2 --sizes 1e4,1e5 --phis 0.2 --models delta
     python benchmarks/md_throughput.py --engines lists --dims 3 --sizes 1e6 --phis 0.25   # one engine only
     python benchmarks/md_throughput.py --json out.json  # rows as JSON (appended to if the file exists)
+    python benchmarks/md_throughput.py --dims 3 --sizes 32000 --phis 0.25 --models elastic \
+        --scan shell=1.3,1.5,1.75,2 --scan calendar=tree,buckets --scan bucket_events=2,8,32   # tuning
 
 Grid: d = 2 (phi = 0.05, 0.2, 0.4; N = 1e4, 1e5, 1e6) and d = 3 (phi = 0.1, 0.25, 0.45; N = 32 000 and 1e6),
 elastic (alpha = 1) and Delta-model (alpha = 0.9, Delta at its steady value for T = 1: the steady state,
@@ -72,8 +74,8 @@ def engine_bytes(e):
     return int(sum(np.asarray(v).nbytes for v in e.state().values()))
 
 
-def measure(conf, name, alpha, delta, repeats, events, warm):
-    e = EventDrivenMD.from_configuration(conf, alpha=alpha, delta=delta, engine=name)
+def measure(conf, name, alpha, delta, repeats, events, warm, **tuning):
+    e = EventDrivenMD.from_configuration(conf, alpha=alpha, delta=delta, engine=name, **tuning)
     nbytes = engine_bytes(e)
     e.run(events=int(warm * e.n))
     e.sort()
@@ -87,7 +89,7 @@ def measure(conf, name, alpha, delta, repeats, events, warm):
         c1 = e.counters
         d = {k: c1[k] - c0[k] for k in c1}
         co = d["collisions"]
-        row = {"engine": name, "events": d["events"], "collisions": co, "cpu_s": cpu,
+        row = {"engine": name, "tuning": tuning, "events": d["events"], "collisions": co, "cpu_s": cpu,
                "events_per_s": d["events"] / cpu, "collisions_per_s": co / cpu,
                "other_cores": max(0.0, (busy - cpu) / wall),
                "stale_per_collision": d["stale"] / co,
@@ -113,7 +115,12 @@ def main(argv=None):
     p.add_argument("--warm", type=float, default=20.0, help="warm-up events per particle (capped at 4e6)")
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--json", default=None, help="append the rows to this JSON file")
+    p.add_argument("--scan", action="append", default=[], metavar="NAME=V1,V2,...",
+                   help="tuning scan of the lists engine (shell, calendar, bucket_events, prefetch): one row per "
+                        "value, the others at their defaults; repeatable")
     a = p.parse_args(argv)
+    if a.scan:
+        return _scan(a)
     dims = [int(x) for x in a.dims.split(",")]
     models = a.models.split(",")
     engines = a.engines.split(",")
@@ -156,6 +163,48 @@ def main(argv=None):
     _targets(rows)
     print(f"\npeak RSS {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e3:.0f} MB; "
           f"total {time.perf_counter() - t_start:.0f} s")
+    if a.json:
+        path = Path(a.json)
+        old = json.loads(path.read_text())["rows"] if path.exists() else []
+        path.write_text(json.dumps({"rows": old + rows, "platform": platform.platform()}, indent=1))
+    return rows
+
+
+def _value(v):
+    try:
+        return float(v)
+    except ValueError:
+        return v
+
+
+def _scan(a):
+    """Rows of the lists engine with one tunable varied at a time (same configuration, interleaved)."""
+    dims = [int(x) for x in a.dims.split(",")]
+    rows = []
+    print(f"lists engine tuning, best of {a.repeats}; CPU-time rates (one core); 'other' = cores used by other "
+          f"processes meanwhile")
+    print(f"{'d':>2} {'phi':>5} {'N':>8} {'model':>7} {'tunable':>22} {'coll/s':>9} {'events/s':>9} {'stale':>6} "
+          f"{'exits':>6} {'other':>5}")
+    for d in dims:
+        sizes = [int(float(x)) for x in a.sizes.split(",")] if a.sizes else SIZES[d][:1]
+        phis = [float(x) for x in a.phis.split(",")] if a.phis else PHIS[d]
+        for phi in phis:
+            for n in sizes:
+                for model in a.models.split(","):
+                    alpha = MODELS[model]
+                    conf = random_configuration(n, phi, d, seed=a.seed, melt=2)
+                    warm = min(a.warm, 4e6 / conf.n)
+                    for spec in a.scan:
+                        name, _, values = spec.partition("=")
+                        for v in values.split(","):
+                            kw = {name: _value(v)}
+                            r = measure(conf, "lists", alpha, _delta(alpha, d), a.repeats, a.events, warm, **kw)
+                            r.update({"dim": d, "n": conf.n, "phi": phi, "model": model, "alpha": alpha})
+                            rows.append(r)
+                            print(f"{d:>2} {phi:>5.2f} {conf.n:>8d} {model:>7} {f'{name}={v}':>22} "
+                                  f"{r['collisions_per_s']:>9.3g} {r['events_per_s']:>9.3g} "
+                                  f"{r['stale_per_collision']:>6.2f} {r['exits_per_collision']:>6.2f} "
+                                  f"{r['other_cores']:>5.2f}", flush=True)
     if a.json:
         path = Path(a.json)
         old = json.loads(path.read_text())["rows"] if path.exists() else []

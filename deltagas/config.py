@@ -118,9 +118,10 @@ DSMC_MIN_PER_CELL = 5
 #: The event-driven engine: "lists" (neighbour lists with a shell, Paul's bucketed calendar, Morton-ordered
 #: storage) or "cells" (cell lists and a tournament tree; the earlier engine, kept as the benchmark baseline).
 MD_ENGINE = "lists"
-#: Neighbour-list radius r_list / sigma of the "lists" engine, by dimension: a particle leaves its shell
-#: (and rebuilds its list) after moving (r_list - sigma) / 2 from where the list was built.
-MD_SHELL = {2: 1.5, 3: 1.5}
+#: Neighbour-list radius r_list / sigma of the "lists" engine, by dimension, as (packing fraction, r_list)
+#: points interpolated linearly in phi (constant outside): a particle leaves its shell (and rebuilds its
+#: list) after moving (r_list - sigma) / 2 from where the list was built.  Measured best values (docs/md.md).
+MD_SHELL = {2: ((0.05, 3.0), (0.2, 2.0), (0.4, 1.5)), 3: ((0.1, 2.0), (0.25, 1.5), (0.45, 1.3))}
 #: Calendar of the "lists" engine: "buckets" (Paul's O(1) queue) or "tree" (the tournament tree, for
 #: comparison); mean events per bucket and the time span of the bucket ring, in mean event times.
 MD_CALENDAR = "buckets"

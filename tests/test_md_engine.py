@@ -234,6 +234,7 @@ def test_unwrapped_positions_follow_free_flight(eng):
     (dict(box=1.5), "box"), (dict(alpha=0.0), "alpha"), (dict(delta=-1.0), "delta"), (dict(sigma=0.0), "sigma"),
     (dict(engine="lists", shell=1.0), "shell"), (dict(engine="lists", calendar="heap"), "calendar"),
     (dict(engine="lists", bucket_events=0.0), "bucket_events"), (dict(engine="cells", cell_min=0.5), "cell_min"),
+    (dict(engine="cells", shell=2.0), "shell"), (dict(engine="lists", occupancy=1.0), "occupancy"),
 ])
 def test_bad_input_names_the_parameter(kw, name):
     base = dict(positions=[[1.0, 1.0], [3.0, 3.0]], velocities=[[0.0, 0.0], [1.0, 0.0]], box=10.0)

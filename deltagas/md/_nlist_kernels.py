@@ -36,7 +36,9 @@ Memory layout (N particles)
 ---------------------------
 ``R[N, 8]`` float64, one cache line: ``x y z vx vy vz t_loc count`` (position at the particle's own time
 t_loc; collision counter as a float, exact to 2^53).  ``E[N, 8]`` float64: event time, shell centre
-(3), the partner's counter at prediction, time of the last collision (collapse guard), 2 spare.
+(3), the best partner's counter at prediction, time of the last collision (collapse guard), time of the
+best predicted collision (kept when the shell exit comes first: after the exit only new partners need
+looking at), 1 spare.
 ``I[N, 16]`` int32: partner entry, list length, event type, -, -, -, cell of the centre, collapse counter,
 cell coordinates, previous in cell, periodic images, original number (columns shared with the cell
 engine where they mean the same).  ``NB[N, 1 + cap]`` int32: list length, then the entries; ``CQ[N, 4]`` int32 calendar
@@ -64,7 +66,7 @@ from ._kernels import (  # noqa: F401  (shared layout and physics)
 # R column 7: the collision counter (a float)
 CNT = 7
 # columns of E
-EV_T, CX, CY, CZ, EV_CNT, TLAST = 0, 1, 2, 3, 4, 5
+EV_T, CX, CY, CZ, EV_CNT, TLAST, TCOL = 0, 1, 2, 3, 4, 5, 6
 NEV = 8
 # columns of I (I_CID, I_FAST, I_CX.., I_PRV, I_IX.., I_ID as in the cell engine)
 I_PART, I_TYPE = 0, 2
@@ -294,6 +296,19 @@ def _peek(tree, T, HI, S):
 
 
 @njit(inline="always")
+def _peek2(tree, HK, HI, S):
+    """The particle of the event after the earliest, if the heap shows it (a root child), else -1."""
+    if tree:
+        return -1
+    size = S[S_HSIZE]
+    if size >= 3:
+        return np.int64(HI[2]) if HK[2] <= HK[3] else np.int64(HI[3])
+    if size == 2:
+        return np.int64(HI[2])
+    return -1
+
+
+@njit(inline="always")
 def _prefetch_next(p, R, E, I, NB, CQ):
     """Hint the records of the particle whose event comes next into the caches."""
     prefetch(R, p)
@@ -371,17 +386,12 @@ def exit_time(i, R, E, dsh2):
 
 
 @njit(inline="always")
-def predict(i, t, R, E, I, NB, SH, sig2, dsh2, W, J, F, check):
-    """Particle i's next event (i synced to t): the earlier of its shell exit and its first collision
-    with a listed neighbour (gathered, then evaluated branch-free by the shared
-    :func:`~deltagas.md._kernels.contact_times`).  Stores time, type, partner entry and the partner's
-    counter; the caller reschedules."""
-    best = t + exit_time(i, R, E, dsh2)
-    typ = EV_EXIT
-    part = -1
-    nn = NB[i, 0]
-    for q in range(nn):
-        e = NB[i, q + 1]
+def _best_of(i, t, A, lo, m, R, SH, sig2, W, J, F, check, best, part):
+    """Merge the collisions of particle i (synced to t) with the partners ``A[lo:lo + m]`` (list entries)
+    into (best time, partner entry): gathered, then evaluated branch-free by the shared
+    :func:`~deltagas.md._kernels.contact_times`."""
+    for q in range(m):
+        e = A[lo + q]
         j = e >> CODE_SHIFT
         code = e & CODE_MASK
         W[W_X, q] = R[j, X]
@@ -395,24 +405,57 @@ def predict(i, t, R, E, I, NB, SH, sig2, dsh2, W, J, F, check):
         W[W_SY, q] = SH[code, 1]
         W[W_SZ, q] = SH[code, 2]
         J[q] = e
-    contact_times(nn, t, R[i, X], R[i, Y], R[i, Z], R[i, VX], R[i, VY], R[i, VZ], W, sig2)
-    for q in range(nn):
+    contact_times(m, t, R[i, X], R[i, Y], R[i, Z], R[i, VX], R[i, VY], R[i, VZ], W, sig2)
+    for q in range(m):
         tt = t + W[W_TC, q]
         if tt < best:
             best = tt
             part = J[q]
-            typ = EV_COLL
     if check:
         minc = INF
-        for q in range(nn):
+        for q in range(m):
             minc = min(minc, W[W_C, q])
         if minc / sig2 < F[F_MINC]:
             F[F_MINC] = minc / sig2
-    E[i, EV_T] = best
-    I[i, I_TYPE] = typ
-    I[i, I_PART] = part
-    if typ == EV_COLL:
-        E[i, EV_CNT] = R[part >> CODE_SHIFT, CNT]
+    return best, part
+
+
+@njit(inline="always")
+def _set_event(i, t, R, E, I, dsh2, tcol, part):
+    """Store i's best collision (time, partner entry, the partner's counter if it is new) and its event:
+    the earlier of that collision and its shell exit.  The caller reschedules."""
+    if part != I[i, I_PART] or tcol != E[i, TCOL]:
+        E[i, TCOL] = tcol
+        I[i, I_PART] = part
+        if part >= 0:
+            E[i, EV_CNT] = R[part >> CODE_SHIFT, CNT]
+    tx = t + exit_time(i, R, E, dsh2)
+    if tcol < tx:
+        E[i, EV_T] = tcol
+        I[i, I_TYPE] = EV_COLL
+    else:
+        E[i, EV_T] = tx
+        I[i, I_TYPE] = EV_EXIT
+
+
+@njit(inline="always")
+def predict(i, t, R, E, I, NB, SH, sig2, dsh2, W, J, F, check):
+    """Particle i's next event from scratch (i synced to t): its first collision with a listed neighbour
+    and its shell exit."""
+    tcol, part = _best_of(i, t, NB[i], 1, NB[i, 0], R, SH, sig2, W, J, F, check, INF, -1)
+    E[i, TCOL] = INF  # a new prediction: the counter is read again
+    I[i, I_PART] = -2
+    _set_event(i, t, R, E, I, dsh2, tcol, part)
+
+
+@njit(inline="always")
+def predict_after_exit(i, t, R, E, I, ADD, m, SH, sig2, dsh2, W, J, F, check):
+    """Particle i's next event after a shell exit (i synced to t, velocity unchanged): its kept best
+    collision (valid, or stale: then a lower bound that leads to a full prediction when it comes; a pair
+    whose partner has changed since is covered by the partner's own, newer, prediction), the collisions
+    with the m partners ``ADD`` newly listed, and the new shell exit."""
+    tcol, part = _best_of(i, t, ADD, 0, m, R, SH, sig2, W, J, F, check, E[i, TCOL], np.int64(I[i, I_PART]))
+    _set_event(i, t, R, E, I, dsh2, tcol, part)
 
 
 # --------------------------------------------------------------------------------- neighbour lists
@@ -581,12 +624,13 @@ REBUILT, GROW_LISTS, GROW_CELLS = 0, 1, 2
 
 
 @njit(inline="always")
-def rebuild(i, R, E, I, NB, CP, CN, box, clen, nc, offs, rl2, TMP):
+def rebuild(i, R, E, I, NB, CP, CN, box, clen, nc, offs, rl2, TMP, ADD):
     """Shell exit of particle i (synced): wrap its position into the box, make it the new shell centre and
     rebuild its list, keeping the lists symmetric: only the partners whose entry changed are touched
     (dropped from or added to).  Returns REBUILT, or GROW_CELLS / GROW_LISTS, with nothing changed, if its
     new cell or a list (``NB[k, 0]`` the length of k's list, ``NB[k, 1:]`` its entries) would overflow;
-    calling again after widening does the job."""
+    calling again after widening does the job.  The new partners' entries go to ``ADD[:n]``, n to
+    ``ADD[cap]``."""
     cap = NB.shape[1] - 1
     x, jx = _wrapped(R[i, X], box[0])
     y, jy = _wrapped(R[i, Y], box[1])
@@ -620,6 +664,7 @@ def rebuild(i, R, E, I, NB, CP, CN, box, clen, nc, offs, rl2, TMP):
         e = NB[i, q]
         if not _has(TMP, 0, m, e):
             _drop(e >> CODE_SHIFT, (np.int32(i) << CODE_SHIFT) | (26 - (e & CODE_MASK)), NB)
+    n_add = 0
     for q in range(m):
         e = TMP[q]
         if not _has(NB[i], 1, n_old + 1, e):
@@ -627,6 +672,8 @@ def rebuild(i, R, E, I, NB, CP, CN, box, clen, nc, offs, rl2, TMP):
             nk = NB[k, 0] + 1
             NB[k, nk] = (np.int32(i) << CODE_SHIFT) | (26 - (e & CODE_MASK))
             NB[k, 0] = nk
+            ADD[n_add] = e
+            n_add += 1
     for q in range(m):
         NB[i, q + 1] = TMP[q]
     NB[i, 0] = m
@@ -645,6 +692,7 @@ def rebuild(i, R, E, I, NB, CP, CN, box, clen, nc, offs, rl2, TMP):
     I[i, I_CX] = c0
     I[i, I_CY] = c1
     I[i, I_CZ] = c2
+    ADD[cap] = n_add
     return REBUILT
 
 
@@ -674,6 +722,7 @@ def renormalise(t, R, E, T, HK, HI, CQ, BH, par, ipar, F, S):
     stream_all(R, t)
     for i in range(R.shape[0]):
         E[i, EV_T] -= t
+        E[i, TCOL] -= t
         E[i, TLAST] -= t
     shift_origin(t, F, S)
     calendar_build(ipar[I_TREE] != 0, 0.0, T, E, HK, HI, CQ, BH, F, S, par)
@@ -738,7 +787,7 @@ ST_RENORM = 5  # internal: the chunk stops for a renormalisation (and perhaps a 
 
 @njit(_nrt=False, cache=True, error_model="numpy", nogil=True)
 def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par, ipar, F, S, log, W, J, TMP,
-            t_stop, max_events):
+            ADD, t_stop, max_events):
     """The event loop proper, compiled without reference counting (no allocation here: the workspaces W,
     J, TMP come from :func:`run_events`).  Processes events until the next one is at or after ``t_stop``,
     ``max_events`` have been processed, a guard trips, a list needs widening, or a renormalisation is
@@ -772,10 +821,13 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par
             status = ST_EVENTS
             break
         _pop(tree, HK, HI, CQ, S)
-        if prefetching:
-            nx = _peek(tree, T, HI, S)
+        if prefetching:  # a two-event pipeline of hints: own records two events ahead, the rest one ahead
+            nx = _peek2(tree, HK, HI, S)
             if nx >= 0:
                 _prefetch_next(nx, R, E, I, NB, CQ)
+            nx = _peek(tree, T, HI, S)
+            if nx >= 0:
+                _prefetch_partners(nx, R, E, I, NB, CP, CN, nc, offs)
         t = te
         nev += 1
         S[S_EVENTS] += 1
@@ -789,6 +841,9 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par
                 _reschedule(i, tree, T, E, HK, HI, CQ, BH, F, S)
             else:
                 # ---------------------------------------------------------------- collision (2.7)-(2.8)
+                if prefetching:  # j's list row was hinted one event ago: now its neighbours' records
+                    for q in range(1, NB[j, 0] + 1):
+                        prefetch(R, NB[j, q] >> CODE_SHIFT)
                 _sync(R, j, t)
                 r = collide_pair(i, j, t, R, I, Lx, Ly, Lz, alpha, delta, sigma, mass, F, S, log)
                 ci = False
@@ -816,7 +871,7 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par
             # -------------------------------------------------------------------- shell exit: new list
             S[S_EXIT] += 1
             _sync(R, i, t)
-            res = rebuild(i, R, E, I, NB, CP, CN, box, clen, nc, offs, rl2, TMP)
+            res = rebuild(i, R, E, I, NB, CP, CN, box, clen, nc, offs, rl2, TMP, ADD)
             if res != REBUILT:
                 S[S_GROW] = res
                 S[S_EXIT] -= 1
@@ -827,12 +882,12 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par
                 _reschedule(i, tree, T, E, HK, HI, CQ, BH, F, S)
                 status = ST_GROW
                 break
-            predict(i, t, R, E, I, NB, SH, sig2, dsh2, W, J, F, check)
+            predict_after_exit(i, t, R, E, I, ADD, ADD[NB.shape[1] - 1], SH, sig2, dsh2, W, J, F, check)
             _reschedule(i, tree, T, E, HK, HI, CQ, BH, F, S)
         if prefetching:
             nx = _peek(tree, T, HI, S)
             if nx >= 0:
-                _prefetch_partners(nx, R, E, I, NB, CP, CN, nc, offs)
+                _prefetch_next(nx, R, E, I, NB, CQ)
         if check and F[F_MINC] < -tol:
             status = ST_OVERLAP
             break
@@ -855,10 +910,11 @@ def run_events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, 
     W = np.empty((NW, cap))  # prediction workspace (allocated once per call)
     J = np.empty(cap, dtype=np.int64)
     TMP = np.empty(cap + 1, dtype=np.int32)
+    ADD = np.empty(cap + 1, dtype=np.int32)
     sort_every = ipar[I_SORT_EVERY]
     while True:
         status, t, nev = _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par, ipar, F,
-                                 S, log, W, J, TMP, t_stop, max_events)
+                                 S, log, W, J, TMP, ADD, t_stop, max_events)
         max_events -= nev
         if status == ST_TIME:
             t = t_stop if t_stop < INF else t

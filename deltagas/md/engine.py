@@ -89,6 +89,14 @@ def _engine_class(name):
     return CellListMD if name == "cells" else NeighbourListMD
 
 
+def default_shell(phi, dim):
+    """Neighbour-list radius / sigma of the lists engine at packing fraction phi: ``config.MD_SHELL[dim]``
+    interpolated linearly in phi (constant beyond its ends)."""
+    pts = config.MD_SHELL[dim]
+    pts = ((0.0, float(pts)),) if np.ndim(pts) == 0 else tuple(pts)
+    return float(np.interp(phi, [p for p, _ in pts], [s for _, s in pts]))
+
+
 class EventDrivenMD:
     """Exact event-driven dynamics of N Delta-model hard disks/spheres in a periodic box.
 
@@ -120,11 +128,12 @@ class EventDrivenMD:
         returns a :class:`CellListMD`, else a :class:`NeighbourListMD`; both have this API and the same
         physics.
     **tuning
-        Engine tunables: ``shell``, ``cell_min``, ``calendar``, ``bucket_events`` (lists), ``cell_min``,
-        ``occupancy`` (cells); see the engine classes.
+        Engine tunables: ``shell``, ``cell_min``, ``calendar``, ``bucket_events``, ``prefetch`` (lists),
+        ``cell_min``, ``occupancy`` (cells); see the engine classes.  Others: ValueError.
     """
 
     ENGINE = None
+    _TUNABLES = ()
     _STATE_ARRAYS = ()
 
     def __new__(cls, *args, engine=None, **kw):
@@ -174,6 +183,10 @@ class EventDrivenMD:
             im = np.asarray(images)
             if im.shape != (n, dim):
                 raise ValueError(f"images must have shape {(n, dim)}, got {im.shape}")
+        unknown = sorted(set(tuning) - set(self._TUNABLES))
+        if unknown:
+            raise ValueError(f"{unknown[0]} is not a tunable of the {self.ENGINE} engine (it takes "
+                             f"{', '.join(self._TUNABLES)})")
         self._setup(im, float(time), **tuning)
         rmin, i, j = self.min_distance()
         if rmin < 1.0 - config.MD_OVERLAP_TOL:
@@ -463,6 +476,7 @@ class CellListMD(EventDrivenMD):
     as the benchmark baseline of :class:`NeighbourListMD`."""
 
     ENGINE = "cells"
+    _TUNABLES = ("cell_min", "occupancy")
     _STATE_ARRAYS = ("R", "E", "I", "head", "nxt", "T", "F", "S")
 
     def _setup(self, images, time, *, cell_min=None, occupancy=None):
@@ -538,7 +552,7 @@ class NeighbourListMD(EventDrivenMD):
     """The neighbour-list engine (``engine="lists"``, the default; :mod:`deltagas.md._nlist_kernels`).
 
     Each particle's events are its collisions with the particles listed within r_list = ``shell`` sigma
-    (default ``config.MD_SHELL[d]``) of its shell centre and the moment it has moved (r_list - sigma)/2
+    (default :func:`default_shell`, from ``config.MD_SHELL``) of its shell centre and the moment it has moved (r_list - sigma)/2
     from that centre (then its list is rebuilt); Paul's bucketed calendar (``calendar="buckets"``, about
     ``bucket_events`` events per bucket; ``"tree"`` uses the cell engine's tournament tree instead); the
     shell centres are binned in cells of side >= max(r_list, ``cell_min`` sigma) scanned only at
@@ -546,6 +560,7 @@ class NeighbourListMD(EventDrivenMD):
     """
 
     ENGINE = "lists"
+    _TUNABLES = ("shell", "cell_min", "calendar", "bucket_events", "prefetch")
     _STATE_ARRAYS = ("R", "E", "I", "NB", "CP", "CN", "T", "HK", "HI", "CQ", "BH", "F", "S")
 
     def _setup(self, images, time, *, shell=None, cell_min=None, calendar=None, bucket_events=None,
@@ -553,7 +568,7 @@ class NeighbourListMD(EventDrivenMD):
         n, dim = self.n, self.dim
         if n >= 1 << (31 - L.CODE_SHIFT):
             raise ValueError(f"the lists engine takes at most 2^{31 - L.CODE_SHIFT} - 1 particles, got n = {n}")
-        shell = config.MD_SHELL[dim] if shell is None else shell
+        shell = default_shell(self.packing_fraction, dim) if shell is None else shell
         shell = check_positive(shell, "shell")
         if not shell > 1.0:
             raise ValueError(f"shell (neighbour-list radius / sigma) must be > 1, got {shell:g}")
@@ -575,7 +590,7 @@ class NeighbourListMD(EventDrivenMD):
         self._ipar[L.I_PREFETCH] = int(config.MD_PREFETCH if prefetch is None else bool(prefetch))
         self.E = _aligned_empty((n, L.NEV), 64, np.float64)
         self.E[:] = 0.0
-        self.E[:, L.EV_T] = np.inf
+        self.E[:, [L.EV_T, L.TCOL]] = np.inf
         self.E[:, L.TLAST] = -np.inf
         self.I = self._new_I(images)
         self.I[:, L.I_TYPE] = L.EV_NONE
@@ -704,9 +719,9 @@ class NeighbourListMD(EventDrivenMD):
         return self._by_particle(self.R[:, L.CNT].astype(np.int64))
 
     def _predicted_collisions(self):
-        """Each particle's predicted next collision time (absolute; inf if its next event is a shell exit)."""
-        t = np.where(self.I[:, L.I_TYPE] == L.EV_COLL, self.E[:, L.EV_T], np.inf)
-        return self._by_particle(t + self.F[K.F_ORIGIN])
+        """Each particle's best predicted collision time (absolute; inf if none; it may come after its next
+        event, a shell exit)."""
+        return self._by_particle(self.E[:, L.TCOL] + self.F[K.F_ORIGIN])
 
     @property
     def shell(self) -> float:
