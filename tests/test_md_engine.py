@@ -154,7 +154,9 @@ def test_same_event_sequence_as_the_brute_force_engine(dim, alpha, delta, ncells
     L = e.collision_log()
     assert np.array_equal(L["i"], ref[:, 1].astype(int)) and np.array_equal(L["j"], ref[:, 2].astype(int))
     rel = np.abs(L["t"] - ref[:, 0]) / (1.0 + ref[:, 0])
-    assert rel[:100].max() < 1e-10 and rel.max() < 1e-6
+    # the two codes round differently and chaos amplifies it (~1e-13 after 100 collisions, 1e-7 - 1e-6 after
+    # 300); the event-by-event check below has no such growth
+    assert rel[:100].max() < 1e-10 and rel.max() < 1e-4
 
 
 # ------------------------------------------------------------------------------------ collapse guard

@@ -57,7 +57,7 @@ from .._prefetch import prefetch
 from ._kernels import (  # noqa: F401  (shared layout and physics)
     F_MINC, F_T, I_CHECK, I_COLLAPSE_COUNT, I_CX, I_CY, I_CZ, I_CID, I_FAST, I_ID, I_IX, I_PRV, I_RENORM_EVERY,
     I_SORT_EVERY, INF, NF, NIPAR, NPAR, NS, NW, P_ALPHA, P_COLLAPSE_TAU, P_DELTA, P_MASS, P_OVERLAP_TOL,
-    P_SIGMA, S_COLL, S_EVENTS, S_RENORM, S_SINCE, S_SINCE_SORT, S_SORTS, S_STALE, S_STATUS, ST_COLLAPSE,
+    P_SIGMA, S_COLL, S_EVENTS, S_RENORM, S_PROMOTE, S_SINCE, S_SINCE_SORT, S_SORTS, S_STALE, S_STATUS, ST_COLLAPSE,
     ST_EVENTS, ST_OVERLAP, ST_TIME, TL, VX, VY, VZ, W_SX, W_SY, W_SZ, W_TC, W_TL, W_C, W_VX, W_VY, W_VZ, W_X,
     W_Y, W_Z, X, Y, Z, _JIT, _sync, collapse_guard, collide_pair, contact_times, wrap_and_bin,
     record_pair, shift_origin, stream_all, tree_fill, tree_update,
@@ -66,10 +66,10 @@ from ._kernels import (  # noqa: F401  (shared layout and physics)
 # R column 7: the collision counter (a float)
 CNT = 7
 # columns of E
-EV_T, CX, CY, CZ, EV_CNT, TLAST, TCOL = 0, 1, 2, 3, 4, 5, 6
+EV_T, CX, CY, CZ, T2, TLAST, TCOL = 0, 1, 2, 3, 4, 5, 6
 NEV = 8
 # columns of I (I_CID, I_FAST, I_CX.., I_PRV, I_IX.., I_ID as in the cell engine)
-I_PART, I_TYPE = 0, 2
+I_PART, I_PART2, I_TYPE, I_CNT1, I_CNT2 = 0, 1, 2, 3, 4
 NI = 16
 # event types
 EV_NONE, EV_COLL, EV_EXIT = 0, 1, 2
@@ -386,10 +386,10 @@ def exit_time(i, R, E, dsh2):
 
 
 @njit(inline="always")
-def _best_of(i, t, A, lo, m, R, SH, sig2, W, J, F, check, best, part):
+def _merge(i, t, A, lo, m, R, SH, sig2, W, J, F, check, t1, e1, t2, e2):
     """Merge the collisions of particle i (synced to t) with the partners ``A[lo:lo + m]`` (list entries)
-    into (best time, partner entry): gathered, then evaluated branch-free by the shared
-    :func:`~deltagas.md._kernels.contact_times`."""
+    into the two slots (t1, e1) <= (t2, e2) (time, partner entry; t2 bounds every pair not kept):
+    gathered, then evaluated branch-free by the shared :func:`~deltagas.md._kernels.contact_times`."""
     for q in range(m):
         e = A[lo + q]
         j = e >> CODE_SHIFT
@@ -408,30 +408,54 @@ def _best_of(i, t, A, lo, m, R, SH, sig2, W, J, F, check, best, part):
     contact_times(m, t, R[i, X], R[i, Y], R[i, Z], R[i, VX], R[i, VY], R[i, VZ], W, sig2)
     for q in range(m):
         tt = t + W[W_TC, q]
-        if tt < best:
-            best = tt
-            part = J[q]
+        if tt < t2:  # sorted insertion into the two slots
+            if tt < t1:
+                t2 = t1
+                e2 = e1
+                t1 = tt
+                e1 = J[q]
+            else:
+                t2 = tt
+                e2 = J[q]
     if check:
         minc = INF
         for q in range(m):
             minc = min(minc, W[W_C, q])
         if minc / sig2 < F[F_MINC]:
             F[F_MINC] = minc / sig2
-    return best, part
+    return t1, e1, t2, e2
 
 
 @njit(inline="always")
-def _set_event(i, t, R, E, I, dsh2, tcol, part):
-    """Store i's best collision (time, partner entry, the partner's counter if it is new) and its event:
-    the earlier of that collision and its shell exit.  The caller reschedules."""
-    if part != I[i, I_PART] or tcol != E[i, TCOL]:
-        E[i, TCOL] = tcol
-        I[i, I_PART] = part
-        if part >= 0:
-            E[i, EV_CNT] = R[part >> CODE_SHIFT, CNT]
+def _counter(t, e, o1t, o1e, o1c, o2t, o2e, o2c, R):
+    """Counter to store with slot (t, e): the one it had if it is a slot kept from before (it may be
+    stale), else the partner's counter now."""
+    if e == o1e and t == o1t:
+        return o1c
+    if e == o2e and t == o2t:
+        return o2c
+    return np.int32(R[e >> CODE_SHIFT, CNT]) if e >= 0 else np.int32(-1)
+
+
+@njit(inline="always")
+def _set_event(i, t, R, E, I, dsh2, t1, e1, t2, e2):
+    """Store i's two collision slots (with the partners' counters) and its event: the earlier of the
+    first and its shell exit.  The caller reschedules."""
+    o1t = E[i, TCOL]
+    o1e = I[i, I_PART]
+    o1c = I[i, I_CNT1]
+    o2t = E[i, T2]
+    o2e = I[i, I_PART2]
+    o2c = I[i, I_CNT2]
+    I[i, I_CNT1] = _counter(t1, e1, o1t, o1e, o1c, o2t, o2e, o2c, R)
+    I[i, I_CNT2] = _counter(t2, e2, o1t, o1e, o1c, o2t, o2e, o2c, R)
+    E[i, TCOL] = t1
+    I[i, I_PART] = e1
+    E[i, T2] = t2
+    I[i, I_PART2] = e2
     tx = t + exit_time(i, R, E, dsh2)
-    if tcol < tx:
-        E[i, EV_T] = tcol
+    if t1 < tx:
+        E[i, EV_T] = t1
         I[i, I_TYPE] = EV_COLL
     else:
         E[i, EV_T] = tx
@@ -440,22 +464,45 @@ def _set_event(i, t, R, E, I, dsh2, tcol, part):
 
 @njit(inline="always")
 def predict(i, t, R, E, I, NB, SH, sig2, dsh2, W, J, F, check):
-    """Particle i's next event from scratch (i synced to t): its first collision with a listed neighbour
-    and its shell exit."""
-    tcol, part = _best_of(i, t, NB[i], 1, NB[i, 0], R, SH, sig2, W, J, F, check, INF, -1)
-    E[i, TCOL] = INF  # a new prediction: the counter is read again
-    I[i, I_PART] = -2
-    _set_event(i, t, R, E, I, dsh2, tcol, part)
+    """Particle i's next event from scratch (i synced to t): its two first collisions with listed
+    neighbours and its shell exit."""
+    t1, e1, t2, e2 = _merge(i, t, NB[i], 1, NB[i, 0], R, SH, sig2, W, J, F, check, INF, -1, INF, -1)
+    I[i, I_PART] = -2  # a new prediction: every counter is read again
+    I[i, I_PART2] = -2
+    _set_event(i, t, R, E, I, dsh2, t1, e1, t2, e2)
 
 
 @njit(inline="always")
 def predict_after_exit(i, t, R, E, I, ADD, m, SH, sig2, dsh2, W, J, F, check):
-    """Particle i's next event after a shell exit (i synced to t, velocity unchanged): its kept best
-    collision (valid, or stale: then a lower bound that leads to a full prediction when it comes; a pair
-    whose partner has changed since is covered by the partner's own, newer, prediction), the collisions
-    with the m partners ``ADD`` newly listed, and the new shell exit."""
-    tcol, part = _best_of(i, t, ADD, 0, m, R, SH, sig2, W, J, F, check, E[i, TCOL], np.int64(I[i, I_PART]))
-    _set_event(i, t, R, E, I, dsh2, tcol, part)
+    """Particle i's next event after a shell exit (i synced to t, velocity unchanged): its kept slots
+    (valid, or stale: lower bounds that lead to a fresh prediction when they come; a pair whose partner
+    has changed since is covered by the partner's own, newer, prediction), merged with the collisions of
+    the m partners ``ADD`` newly listed, and the new shell exit."""
+    t1, e1, t2, e2 = _merge(i, t, ADD, 0, m, R, SH, sig2, W, J, F, check, E[i, TCOL], np.int64(I[i, I_PART]),
+                            E[i, T2], np.int64(I[i, I_PART2]))
+    _set_event(i, t, R, E, I, dsh2, t1, e1, t2, e2)
+
+
+@njit(inline="always")
+def promote(i, t, R, E, I, dsh2):
+    """A stale first slot: the second takes its place (every pair not kept is no earlier than it, and a
+    pair whose partner has changed since is covered by that partner's prediction); the bound ``E[i, T2]``
+    stays, for the pairs not kept.  False (nothing done) if there is no second."""
+    if I[i, I_PART2] < 0:
+        return False
+    E[i, TCOL] = E[i, T2]
+    I[i, I_PART] = I[i, I_PART2]
+    I[i, I_CNT1] = I[i, I_CNT2]
+    I[i, I_PART2] = -1
+    I[i, I_CNT2] = -1
+    tx = t + exit_time(i, R, E, dsh2)
+    if E[i, TCOL] < tx:
+        E[i, EV_T] = E[i, TCOL]
+        I[i, I_TYPE] = EV_COLL
+    else:
+        E[i, EV_T] = tx
+        I[i, I_TYPE] = EV_EXIT
+    return True
 
 
 # --------------------------------------------------------------------------------- neighbour lists
@@ -723,6 +770,7 @@ def renormalise(t, R, E, T, HK, HI, CQ, BH, par, ipar, F, S):
     for i in range(R.shape[0]):
         E[i, EV_T] -= t
         E[i, TCOL] -= t
+        E[i, T2] -= t
         E[i, TLAST] -= t
     shift_origin(t, F, S)
     calendar_build(ipar[I_TREE] != 0, 0.0, T, E, HK, HI, CQ, BH, F, S, par)
@@ -766,9 +814,10 @@ def sort_particles(R, E, I, NB, CP, CN, dim):
     E[:, :] = tmpe
     tmpi = I[perm]
     for q in range(n):
-        p = tmpi[q, I_PART]
-        if p >= 0:
-            tmpi[q, I_PART] = (np.int32(inv[p >> CODE_SHIFT]) << CODE_SHIFT) | (p & CODE_MASK)
+        for col in (I_PART, I_PART2):
+            p = tmpi[q, col]
+            if p >= 0:
+                tmpi[q, col] = (np.int32(inv[p >> CODE_SHIFT]) << CODE_SHIFT) | (p & CODE_MASK)
     I[:, :] = tmpi
     tmpn = NB[perm]
     for q in range(n):
@@ -834,10 +883,13 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par
         if I[i, I_TYPE] == EV_COLL:
             j = np.int64(I[i, I_PART] >> CODE_SHIFT)
             _sync(R, i, t)
-            if R[j, CNT] != E[i, EV_CNT]:
-                # ---------------------------------------------------------------- stale: predict again
+            if np.int32(R[j, CNT]) != I[i, I_CNT1]:
+                # ---------------------------------------------------------------- stale: the second, or anew
                 S[S_STALE] += 1
-                predict(i, t, R, E, I, NB, SH, sig2, dsh2, W, J, F, check)
+                if promote(i, t, R, E, I, dsh2):
+                    S[S_PROMOTE] += 1
+                else:
+                    predict(i, t, R, E, I, NB, SH, sig2, dsh2, W, J, F, check)
                 _reschedule(i, tree, T, E, HK, HI, CQ, BH, F, S)
             else:
                 # ---------------------------------------------------------------- collision (2.7)-(2.8)

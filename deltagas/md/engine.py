@@ -590,7 +590,7 @@ class NeighbourListMD(EventDrivenMD):
         self._ipar[L.I_PREFETCH] = int(config.MD_PREFETCH if prefetch is None else bool(prefetch))
         self.E = _aligned_empty((n, L.NEV), 64, np.float64)
         self.E[:] = 0.0
-        self.E[:, [L.EV_T, L.TCOL]] = np.inf
+        self.E[:, [L.EV_T, L.TCOL, L.T2]] = np.inf
         self.E[:, L.TLAST] = -np.inf
         self.I = self._new_I(images)
         self.I[:, L.I_TYPE] = L.EV_NONE
