@@ -70,6 +70,17 @@ def test_bucket_calendar_pops_in_time_order_like_a_dictionary(nb):
         if np.isfinite(E[j, L.EV_T]):
             ref[j] = E[j, L.EV_T]
     assert S[L.S_OVERFLOW] > 0 and S[L.S_ADVANCE] > 100
+    # only a few events, all far beyond the ring: the calendar jumps to them instead of stepping there
+    far = {int(i): t + 1e7 * (k + 1) for k, i in enumerate(rng.choice(n, 5, replace=False))}
+    for i in range(n):
+        E[i, L.EV_T] = far.get(i, np.inf)
+        L._reschedule(i, False, np.zeros((2, 2)), E, HK, HI, CQ, BH, F, S)
+    adv = S[L.S_ADVANCE]
+    for i in sorted(far, key=far.get):
+        assert L.cal_top(E, HK, HI, CQ, BH, F, S) == i and HK[1] == far[i]
+        L._pop(False, HK, HI, CQ, S)
+    assert L.cal_top(E, HK, HI, CQ, BH, F, S) == -1
+    assert S[L.S_JUMPS] >= 5 and S[L.S_ADVANCE] - adv < 5 * nb
 
 
 def test_calendars_and_the_prefetch_hint_change_nothing(dim):

@@ -82,8 +82,9 @@ Q_NONE, Q_HEAP = -1, -2
 F_BW, F_IBW = NF, NF + 1
 NF_L = NF + 2
 # int state: the cell engine's, then shell exits, the calendar and its statistics
-(S_EXIT, S_CB, S_HSIZE, S_NCAL, S_NB, S_MOVED, S_ADVANCE, S_OVERFLOW, S_BUILDS, S_GROW) = range(NS, NS + 10)
-NS_L = NS + 10
+(S_EXIT, S_CB, S_HSIZE, S_NCAL, S_NB, S_MOVED, S_ADVANCE, S_OVERFLOW, S_BUILDS, S_GROW, S_NOVER,
+ S_JUMPS) = range(NS, NS + 12)
+NS_L = NS + 12
 # parameters
 P_SHELL, P_RLIST2, P_BUCKET_EVENTS = NPAR, NPAR + 1, NPAR + 2
 NPAR_L = NPAR + 3
@@ -180,6 +181,7 @@ def cal_insert(i, key, HK, HI, CQ, BH, F, S):
         _list_push(i, np.int64(x) & (nb - 1), BH, CQ)
     else:
         S[S_OVERFLOW] += 1
+        S[S_NOVER] += 1
         _list_push(i, nb, BH, CQ)
 
 
@@ -193,6 +195,8 @@ def cal_remove(i, HK, HI, CQ, BH, S):
     if w == Q_HEAP:
         _heap_delete(CQ[i, Q_HPOS], HK, HI, CQ, S)
     else:
+        if w == S[S_NB]:
+            S[S_NOVER] -= 1
         p = CQ[i, Q_PREV]
         q = CQ[i, Q_NEXT]
         if p >= 0:
@@ -213,13 +217,24 @@ def cal_top(E, HK, HI, CQ, BH, F, S):
     while S[S_HSIZE] == 0:
         if S[S_NCAL] == 0:
             return -1
-        cb = S[S_CB] + 1
-        S[S_CB] = cb
+        jump = S[S_NCAL] == S[S_NOVER]  # only far events: go straight to the earliest one's bucket
+        if jump:
+            tmin = INF
+            p = BH[nb]
+            while p >= 0:
+                tmin = min(tmin, E[p, EV_T])
+                p = CQ[p, Q_NEXT]
+            S[S_CB] = np.int64(tmin * F[F_IBW])
+            S[S_JUMPS] += 1
+        else:
+            S[S_CB] += 1
+            S[S_ADVANCE] += 1
+        cb = S[S_CB]
         slot = cb & (nb - 1)
-        S[S_ADVANCE] += 1
-        if slot == 0:
+        if slot == 0 or jump:
             p = BH[nb]
             BH[nb] = -1
+            S[S_NOVER] = 0
             while p >= 0:
                 q = CQ[p, Q_NEXT]
                 S[S_NCAL] -= 1
@@ -256,6 +271,7 @@ def cal_build(t, E, HK, HI, CQ, BH, F, S, par):
     BH[:] = -1
     S[S_HSIZE] = 0
     S[S_NCAL] = 0
+    S[S_NOVER] = 0
     S[S_CB] = np.int64(math.floor(t * F[F_IBW])) if t > 0.0 else 0
     S[S_BUILDS] += 1
     for i in range(n):
