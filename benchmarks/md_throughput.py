@@ -164,10 +164,14 @@ def main(argv=None):
     print(f"\npeak RSS {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e3:.0f} MB; "
           f"total {time.perf_counter() - t_start:.0f} s")
     if a.json:
-        path = Path(a.json)
-        old = json.loads(path.read_text())["rows"] if path.exists() else []
-        path.write_text(json.dumps({"rows": old + rows, "platform": platform.platform()}, indent=1))
+        _append_json(a.json, rows)
     return rows
+
+
+def _append_json(path, rows):
+    path = Path(path)
+    old = json.loads(path.read_text())["rows"] if path.exists() else []
+    path.write_text(json.dumps({"rows": old + rows, "platform": platform.platform()}, indent=1))
 
 
 def _value(v):
@@ -206,9 +210,7 @@ def _scan(a):
                                   f"{r['stale_per_collision']:>6.2f} {r['exits_per_collision']:>6.2f} "
                                   f"{r['other_cores']:>5.2f}", flush=True)
     if a.json:
-        path = Path(a.json)
-        old = json.loads(path.read_text())["rows"] if path.exists() else []
-        path.write_text(json.dumps({"rows": old + rows, "platform": platform.platform()}, indent=1))
+        _append_json(a.json, rows)
     return rows
 
 

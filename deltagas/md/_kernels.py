@@ -201,6 +201,64 @@ def cell_remove(i, head, nxt, I):
 
 
 @njit(inline="always")
+def wrap_cell(c, n):
+    """(c wrapped into 0 .. n-1, the image offset -1, 0 or 1) for a cell index at most one box away."""
+    if c < 0:
+        return c + n, -1
+    if c >= n:
+        return c - n, 1
+    return c, 0
+
+
+@njit(inline="always")
+def stencil_cell(cx, cy, cz, ox, oy, oz, nc):
+    """Linear index of cell (cx + ox, cy + oy, cz + oz) of the periodic grid of nc cells per axis, and the
+    image offsets (-1, 0, 1 per axis) of the wrap: partners there are seen at r + offset * L."""
+    nx, ix = wrap_cell(cx + ox, nc[0])
+    ny, iy = wrap_cell(cy + oy, nc[1])
+    nz, iz = wrap_cell(cz + oz, nc[2])
+    return nx + nc[0] * (ny + nc[1] * nz), ix, iy, iz
+
+
+@njit(inline="always")
+def gather_into(W, q, R, j, sx, sy, sz):
+    """Column q of a prediction workspace: particle j's record and the image shift S it is seen with."""
+    W[W_X, q] = R[j, X]
+    W[W_Y, q] = R[j, Y]
+    W[W_Z, q] = R[j, Z]
+    W[W_VX, q] = R[j, VX]
+    W[W_VY, q] = R[j, VY]
+    W[W_VZ, q] = R[j, VZ]
+    W[W_TL, q] = R[j, TL]
+    W[W_SX, q] = sx
+    W[W_SY, q] = sy
+    W[W_SZ, q] = sz
+
+
+@njit(inline="always")
+def permute_records(perm, R, E, I, c1, c2, shift):
+    """Apply the renumbering perm (perm[new] = old slot) to the records R, E, I and to the partner columns
+    c1, c2 of I (values slot << shift | low bits, negative = none).  Returns the inverse permutation."""
+    n = R.shape[0]
+    inv = np.empty(n, dtype=np.int64)
+    for q in range(n):
+        inv[perm[q]] = q
+    tmp = R[perm]
+    R[:, :] = tmp
+    tmpe = E[perm]
+    E[:, :] = tmpe
+    tmpi = I[perm]
+    low = (np.int32(1) << shift) - 1
+    for q in range(n):
+        for col in (c1, c2):
+            p = tmpi[q, col]
+            if p >= 0:
+                tmpi[q, col] = (np.int32(inv[p >> shift]) << shift) | (p & low)
+    I[:, :] = tmpi
+    return inv
+
+
+@njit(inline="always")
 def wrap_and_bin(i, R, I, box, clen, nc):
     """Wrap particle i's position into the box (counting images), store its cell coordinates and return
     its linear cell index (cells of side ``clen``)."""
@@ -455,16 +513,7 @@ def _gather(i, j, sx, sy, sz, R, nxt, W, J, m, t, px, py, pz, ux, uy, uz, sig2, 
                 b1t, b1j, b2t, b2j, minc = _flush(m, t, px, py, pz, ux, uy, uz, W, J, sig2, b1t, b1j, b2t, b2j,
                                                   minc)
                 m = 0
-            W[W_X, m] = R[j, X]
-            W[W_Y, m] = R[j, Y]
-            W[W_Z, m] = R[j, Z]
-            W[W_VX, m] = R[j, VX]
-            W[W_VY, m] = R[j, VY]
-            W[W_VZ, m] = R[j, VZ]
-            W[W_TL, m] = R[j, TL]
-            W[W_SX, m] = sx
-            W[W_SY, m] = sy
-            W[W_SZ, m] = sz
+            gather_into(W, m, R, j, sx, sy, sz)
             J[m] = j
             m += 1
         j = nxt[j]
@@ -502,32 +551,11 @@ def scan(i, t, rows, nrows, R, I, head, nxt, box, nc, offs, sig2, b1t, b1j, b2t,
     else:
         for r in range(nrows):
             o = rows[r]
-            nx = cx + offs[o, 0]
-            ny = cy + offs[o, 1]
-            nz = cz + offs[o, 2]
-            sx = 0.0
-            sy = 0.0
-            sz = 0.0
-            if nx < 0:
-                nx += ncx
-                sx = -box[0]
-            elif nx >= ncx:
-                nx -= ncx
-                sx = box[0]
-            if ny < 0:
-                ny += ncy
-                sy = -box[1]
-            elif ny >= ncy:
-                ny -= ncy
-                sy = box[1]
-            if nz < 0:
-                nz += ncz
-                sz = -box[2]
-            elif nz >= ncz:
-                nz -= ncz
-                sz = box[2]
-            j = head[nx + ncx * (ny + ncy * nz)]
-            m, b1t, b1j, b2t, b2j, minc = _gather(i, j, sx, sy, sz, R, nxt, W, J, m, t, px, py, pz, ux, uy, uz,
+            c, ix, iy, iz = stencil_cell(cx, cy, cz, offs[o, 0], offs[o, 1], offs[o, 2], nc)
+            sx = -box[0] if ix < 0 else (box[0] if ix > 0 else 0.0)
+            sy = -box[1] if iy < 0 else (box[1] if iy > 0 else 0.0)
+            sz = -box[2] if iz < 0 else (box[2] if iz > 0 else 0.0)
+            m, b1t, b1j, b2t, b2j, minc = _gather(i, head[c], sx, sy, sz, R, nxt, W, J, m, t, px, py, pz, ux, uy, uz,
                                                   sig2, b1t, b1j, b2t, b2j, minc)
     b1t, b1j, b2t, b2j, minc = _flush(m, t, px, py, pz, ux, uy, uz, W, J, sig2, b1t, b1j, b2t, b2j, minc)
     if check and minc / sig2 < F[F_MINC]:
@@ -661,19 +689,7 @@ def sort_particles(R, E, I, head, nxt):
             perm[k] = j
             k += 1
             j = nxt[j]
-    inv = np.empty(n, dtype=np.int64)
-    for q in range(n):
-        inv[perm[q]] = q
-    tmp = R[perm]
-    R[:, :] = tmp
-    tmpe = E[perm]
-    E[:, :] = tmpe
-    tmpi = I[perm]
-    for q in range(n):
-        for col in (I_P1, I_P2):
-            p = tmpi[q, col]
-            tmpi[q, col] = inv[p] if p >= 0 else -1
-    I[:, :] = tmpi
+    permute_records(perm, R, E, I, I_P1, I_P2, 0)
     head[:] = -1
     for q in range(n - 1, -1, -1):  # rebuild the lists, each in increasing slot order
         cell_insert(q, I[q, I_CID], head, nxt, I)
@@ -863,31 +879,11 @@ def closest_pair(R, box, nc, sigma, dim):
         for ez in range(-zr, zr + 1):
             for ey in range(-1, 2):
                 for ex in range(-1, 2):
-                    s0 = 0.0
-                    s1 = 0.0
-                    s2 = 0.0
-                    nx = cc[i, 0] + ex
-                    ny = cc[i, 1] + ey
-                    nz = cc[i, 2] + ez
-                    if nx < 0:
-                        nx += nc[0]
-                        s0 = -box[0]
-                    elif nx >= nc[0]:
-                        nx -= nc[0]
-                        s0 = box[0]
-                    if ny < 0:
-                        ny += nc[1]
-                        s1 = -box[1]
-                    elif ny >= nc[1]:
-                        ny -= nc[1]
-                        s1 = box[1]
-                    if nz < 0:
-                        nz += nc[2]
-                        s2 = -box[2]
-                    elif nz >= nc[2]:
-                        nz -= nc[2]
-                        s2 = box[2]
-                    j = head[nx + nc[0] * (ny + nc[1] * nz)]
+                    c, ix, iy, iz = stencil_cell(cc[i, 0], cc[i, 1], cc[i, 2], ex, ey, ez, nc)
+                    s0 = ix * box[0]
+                    s1 = iy * box[1]
+                    s2 = iz * box[2]
+                    j = head[c]
                     while j >= 0:
                         if j > i:
                             dx = P[i, 0] - P[j, 0] - s0

@@ -59,7 +59,8 @@ from ._kernels import (  # noqa: F401  (shared layout and physics)
     I_SORT_EVERY, INF, NF, NIPAR, NPAR, NS, NW, P_ALPHA, P_COLLAPSE_TAU, P_DELTA, P_MASS, P_OVERLAP_TOL,
     P_SIGMA, S_COLL, S_EVENTS, S_RENORM, S_PROMOTE, S_SINCE, S_SINCE_SORT, S_SORTS, S_STALE, S_STATUS, ST_COLLAPSE,
     ST_EVENTS, ST_OVERLAP, ST_TIME, TL, VX, VY, VZ, W_SX, W_SY, W_SZ, W_TC, W_TL, W_C, W_VX, W_VY, W_VZ, W_X,
-    W_Y, W_Z, X, Y, Z, _JIT, _sync, collapse_guard, collide_pair, contact_times, wrap_and_bin,
+    W_Y, W_Z, X, Y, Z, _JIT, _sync, collapse_guard, collide_pair, contact_times, gather_into, permute_records,
+    stencil_cell, wrap_and_bin,
     record_pair, shift_origin, stream_all, tree_fill, tree_update,
 )
 
@@ -346,13 +347,8 @@ def _prefetch_partners(p, R, E, I, NB, CP, CN, nc, offs):
         prefetch(NB, j)
     else:
         for r in range(offs.shape[0]):
-            nx = I[p, I_CX] + offs[r, 0]
-            ny = I[p, I_CY] + offs[r, 1]
-            nz = I[p, I_CZ] + offs[r, 2]
-            nx = nx + nc[0] if nx < 0 else (nx - nc[0] if nx >= nc[0] else nx)
-            ny = ny + nc[1] if ny < 0 else (ny - nc[1] if ny >= nc[1] else ny)
-            nz = nz + nc[2] if nz < 0 else (nz - nc[2] if nz >= nc[2] else nz)
-            c = nx + nc[0] * (ny + nc[1] * nz)
+            c = stencil_cell(np.int64(I[p, I_CX]), np.int64(I[p, I_CY]), np.int64(I[p, I_CZ]), offs[r, 0], offs[r, 1],
+                             offs[r, 2], nc)[0]
             prefetch(CP, c)
             prefetch(CN, c)
 
@@ -408,18 +404,8 @@ def _merge(i, t, A, lo, m, R, SH, sig2, W, J, F, check, t1, e1, t2, e2):
     gathered, then evaluated branch-free by the shared :func:`~deltagas.md._kernels.contact_times`."""
     for q in range(m):
         e = A[lo + q]
-        j = e >> CODE_SHIFT
         code = e & CODE_MASK
-        W[W_X, q] = R[j, X]
-        W[W_Y, q] = R[j, Y]
-        W[W_Z, q] = R[j, Z]
-        W[W_VX, q] = R[j, VX]
-        W[W_VY, q] = R[j, VY]
-        W[W_VZ, q] = R[j, VZ]
-        W[W_TL, q] = R[j, TL]
-        W[W_SX, q] = SH[code, 0]
-        W[W_SY, q] = SH[code, 1]
-        W[W_SZ, q] = SH[code, 2]
+        gather_into(W, q, R, e >> CODE_SHIFT, SH[code, 0], SH[code, 1], SH[code, 2])
         J[q] = e
     contact_times(m, t, R[i, X], R[i, Y], R[i, Z], R[i, VX], R[i, VY], R[i, VZ], W, sig2)
     for q in range(m):
@@ -544,35 +530,11 @@ def collect(i, px, py, pz, cx, cy, cz, CP, CN, box, nc, offs, rl2, TMP):
     m = 0
     cap = TMP.shape[0]
     for r in range(offs.shape[0]):
-        nx = cx + offs[r, 0]
-        ny = cy + offs[r, 1]
-        nz = cz + offs[r, 2]
-        ix = 0
-        iy = 0
-        iz = 0
-        if nx < 0:
-            nx += nc[0]
-            ix = -1
-        elif nx >= nc[0]:
-            nx -= nc[0]
-            ix = 1
-        if ny < 0:
-            ny += nc[1]
-            iy = -1
-        elif ny >= nc[1]:
-            ny -= nc[1]
-            iy = 1
-        if nz < 0:
-            nz += nc[2]
-            iz = -1
-        elif nz >= nc[2]:
-            nz -= nc[2]
-            iz = 1
+        c, ix, iy, iz = stencil_cell(cx, cy, cz, offs[r, 0], offs[r, 1], offs[r, 2], nc)
         code = (ix + 1) + 3 * (iy + 1) + 9 * (iz + 1)
         qx = px - ix * box[0]
         qy = py - iy * box[1]
         qz = pz - iz * box[2]
-        c = nx + nc[0] * (ny + nc[1] * nz)
         for s in range(CN[c]):
             dx = qx - CP[c, s, 0]
             dy = qy - CP[c, s, 1]
@@ -821,20 +783,7 @@ def sort_particles(R, E, I, NB, CP, CN, dim):
     renumbered, the cell lists rebuilt.  The calendar must be rebuilt afterwards (renormalise does)."""
     n = R.shape[0]
     perm = np.argsort(morton_keys(I, dim), kind="mergesort")  # perm[new] = old
-    inv = np.empty(n, dtype=np.int64)
-    for q in range(n):
-        inv[perm[q]] = q
-    tmp = R[perm]
-    R[:, :] = tmp
-    tmpe = E[perm]
-    E[:, :] = tmpe
-    tmpi = I[perm]
-    for q in range(n):
-        for col in (I_PART, I_PART2):
-            p = tmpi[q, col]
-            if p >= 0:
-                tmpi[q, col] = (np.int32(inv[p >> CODE_SHIFT]) << CODE_SHIFT) | (p & CODE_MASK)
-    I[:, :] = tmpi
+    inv = permute_records(perm, R, E, I, I_PART, I_PART2, CODE_SHIFT)
     tmpn = NB[perm]
     for q in range(n):
         for r in range(1, tmpn[q, 0] + 1):
