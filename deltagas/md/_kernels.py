@@ -343,6 +343,19 @@ def collapse_guard(p, t, A, tcol, I, tau, ncollapse):
 
 
 @njit(inline="always")
+def collision_guards(i, j, t, r, A, tcol, I, tau, ncollapse, check, sig2, tol, S):
+    """The checks after a collision of i and j at time t, distance r: the inelastic-collapse guard of both
+    (:func:`collapse_guard`) and, with the overlap check on, the contact distance.  Returns ST_COLLAPSE,
+    ST_OVERLAP or ST_TIME (carry on), the pair recorded in S for the first two."""
+    ci = collapse_guard(i, t, A, tcol, I, tau, ncollapse)
+    cj = collapse_guard(j, t, A, tcol, I, tau, ncollapse)
+    if ci or cj or check and r * r - sig2 < -tol * sig2:
+        record_pair(S, I, i, j)
+        return ST_COLLAPSE if ci or cj else ST_OVERLAP
+    return ST_TIME
+
+
+@njit(inline="always")
 def collide_pair(i, j, t, R, I, Lx, Ly, Lz, alpha, delta, sigma, mass, F, S, log):
     """The collision (2.7)-(2.8) of particles i and j, both synced to t, with every collisional observable
     (virial tensor, energy change (2.9), sum of |g_n|, smallest contact distance, the log).  Shared by both
@@ -767,19 +780,10 @@ def run_events(R, E, I, head, nxt, T, box, clen, nc, offs, layers, par, ipar, F,
                 else:
                     I[i, I_COUNT] += 1
                     I[j, I_COUNT] += 1
-                    # inelastic-collapse guard: many collisions of one particle in vanishing time
-                    ci = collapse_guard(i, t, R, TC, I, tau, ncollapse)
-                    cj = collapse_guard(j, t, R, TC, I, tau, ncollapse)
-                    if check and r * r - sig2 < -tol * sig2:
-                        status = ST_OVERLAP
-                        record_pair(S, I, i, j)
+                    status = collision_guards(i, j, t, r, R, TC, I, tau, ncollapse, check, sig2, tol, S)
                     predict_full(i, t, R, E, I, head, nxt, box, clen, nc, offs, all_rows, T, sig2, F, check, W, J)
                     predict_full(j, t, R, E, I, head, nxt, box, clen, nc, offs, all_rows, T, sig2, F, check, W, J)
-                    if ci or cj:
-                        status = ST_COLLAPSE
-                        record_pair(S, I, i, j)
-                        break
-                    if status == ST_OVERLAP:
+                    if status != ST_TIME:
                         break
         else:
             # -------------------------------------------------------------------- cell crossing

@@ -59,7 +59,7 @@ from ._kernels import (  # noqa: F401  (shared layout and physics)
     I_SORT_EVERY, INF, NF, NIPAR, NPAR, NS, NW, P_ALPHA, P_COLLAPSE_TAU, P_DELTA, P_MASS, P_OVERLAP_TOL,
     P_SIGMA, S_COLL, S_EVENTS, S_RENORM, S_PROMOTE, S_SINCE, S_SINCE_SORT, S_SORTS, S_STALE, S_STATUS, ST_COLLAPSE,
     ST_EVENTS, ST_OVERLAP, ST_TIME, TL, VX, VY, VZ, W_SX, W_SY, W_SZ, W_TC, W_TL, W_C, W_VX, W_VY, W_VZ, W_X,
-    W_Y, W_Z, X, Y, Z, _JIT, _sync, collapse_guard, collide_pair, contact_times, gather_into, permute_records,
+    W_Y, W_Z, X, Y, Z, _JIT, _sync, collide_pair, collision_guards, contact_times, gather_into, permute_records,
     stencil_cell, wrap_and_bin,
     record_pair, shift_origin, stream_all, tree_fill, tree_update,
 )
@@ -863,26 +863,16 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par
                         prefetch(R, NB[j, q] >> CODE_SHIFT)
                 _sync(R, j, t)
                 r = collide_pair(i, j, t, R, I, Lx, Ly, Lz, alpha, delta, sigma, mass, F, S, log)
-                ci = False
-                cj = False
                 if r >= 0.0:
                     R[i, CNT] += 1.0
                     R[j, CNT] += 1.0
-                    ci = collapse_guard(i, t, E, TLAST, I, tau, ncollapse)
-                    cj = collapse_guard(j, t, E, TLAST, I, tau, ncollapse)
-                    if check and r * r - sig2 < -tol * sig2:
-                        status = ST_OVERLAP
-                        record_pair(S, I, i, j)
+                    status = collision_guards(i, j, t, r, E, TLAST, I, tau, ncollapse, check, sig2, tol, S)
                 # (a grazing contact, r < 0, reached receding by round-off: no collision, both re-predicted)
                 predict(i, t, R, E, I, NB, SH, sig2, dsh2, W, J, F, check)
                 predict(j, t, R, E, I, NB, SH, sig2, dsh2, W, J, F, check)
                 _reschedule(i, tree, T, E, HK, HI, CQ, BH, F, S)
                 _reschedule(j, tree, T, E, HK, HI, CQ, BH, F, S)
-                if ci or cj:
-                    status = ST_COLLAPSE
-                    record_pair(S, I, i, j)
-                    break
-                if status == ST_OVERLAP:
+                if status != ST_TIME:
                     break
         else:
             # -------------------------------------------------------------------- shell exit: new list
