@@ -1,13 +1,10 @@
-"""Point 4 of issue 5: particles (DSMC) against hydrodynamics for small waves in the steady state.
+"""Particles (DSMC) against hydrodynamics for small waves in the steady state.
 
-* shear wave: the public DSMC API :func:`deltagas.dsmc.shear_wave` through
-  :func:`deltagas.hydro.compare.dsmc_shear_comparison`;
-* density and temperature waves: the DSMC package offers no inhomogeneous run for them (its shear-wave
-  run perturbs and records only v_y).  This script therefore drives the DSMC *kernel*
-  (``deltagas.dsmc._kernels.shear_chunk``: free streaming along x, cell sorting, Delta-model collisions)
-  directly with its own initial condition and measures the Fourier coefficients of density, momentum and
-  energy from the particle snapshots (:func:`deltagas.hydro.particle_probe`).  EXPERIMENTAL: it depends on
-  a private kernel under development and may need adapting when that changes.
+* shear wave: :func:`deltagas.dsmc.shear_wave` through :func:`deltagas.hydro.compare.dsmc_shear_comparison`;
+* density and temperature waves: the slab DSMC :class:`deltagas.dsmc.SlabDSMC` (a wave A cos(kx) imposed on
+  the equilibrated steady state, quiet start) and its probes of the Fourier coefficients of density,
+  velocity and temperature (:meth:`deltagas.dsmc.SlabSamples.fields`), compared by
+  :func:`deltagas.hydro.wave_comparison` with the Navier-Stokes solver and the linear modes.
 
 All rates in 1/tau, tau = l/v0(T_st), l = 1/(n sigma); k in 1/l.  Error bars: jackknife over replicas.
 
@@ -26,75 +23,29 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from deltagas._results import jsonable  # noqa: E402
-from deltagas.hydro import WaveSetup, particle_probe, wave_comparison  # noqa: E402
+from deltagas.hydro import WaveSetup, wave_comparison  # noqa: E402
 from deltagas.hydro.compare import dsmc_shear_comparison, dsmc_units  # noqa: E402
 
 
 def dsmc_wave(alpha, kind, k_l=0.2, amplitude=0.1, per_cell=100, cell=0.25, dt=0.1, replicas=32, t_equil=30.0,
               t_run=60.0, sample=1.0, seed=11):
     """Density or temperature wave A cos(kx) imposed on the equilibrated steady state of a periodic DSMC
-    box (d = 2, homogeneous in y); returns (t/tau, c (R, nt, 4), info)."""
-    from deltagas.dsmc import _kernels as K
-    from deltagas.dsmc.observables import beta, frequency_constant, mean_free_path
-    from deltagas.steady import steady_state
+    box (d = 2); returns (t/tau, c (R, nt, 4): delta n/n, delta u_par/v0, delta u_perp/v0, delta T/T, info)."""
+    from deltagas.dsmc import SlabDSMC, Wave
 
-    dim, density, sigma, mass, delta = 2, 1.0, 1.0, 1.0, 1.0
-    st = steady_state(alpha, dim)
-    T_ref = st.temperature(delta, mass)
-    ell_E = mean_free_path(density, sigma, dim)
-    tau_E = 1.0 / (frequency_constant(dim) * density * sigma * math.sqrt(2.0 * T_ref / mass))
-    length = 2.0 * math.pi / k_l * ell_E
-    k = 2.0 * math.pi / length
-    n_cells = max(1, int(round(length / (cell * ell_E))))
-    n = n_cells * per_cell
-    pair_rate = density * beta(dim) * sigma / per_cell
-    per = max(1, int(round(sample / dt)))
-    x = np.empty((replicas, n))
-    v = np.empty((replicas, n, dim))
-    K.init_positions(x, seed, length, 0)
-    K.init_velocities(v, seed, 0, 0)
-    v *= math.sqrt(T_ref / mass)
-    xb, vb = np.empty_like(x), np.empty_like(v)
-    counts = np.zeros((replicas, n_cells + 1), np.int64)
-    offsets = np.zeros((replicas, n_cells + 1), np.int64)
-    step = 0
-
-    def advance(n_steps):
-        nonlocal step
-        rec = np.zeros((replicas, n_steps // per, K.N_SREC))
-        K.shear_chunk(x, v, xb, vb, counts, offsets, seed, step, n_steps, per, 0, alpha, delta, length, n_cells,
-                      pair_rate, dt * tau_E, k, 64, rec)
-        step += n_steps
-
-    n_eq = per * int(math.ceil(t_equil / (dt * per)))
-    advance(n_eq)
-    T_meas = float(mass * np.mean(np.sum((v - v.mean(axis=1, keepdims=True)) ** 2, axis=2)) / dim)
-    rng = np.random.default_rng(seed)
-    if kind == "density":  # positions redrawn from n(x) ~ 1 + A cos kx (velocities independent of x)
-        for r in range(replicas):
-            xs = []
-            while sum(a.size for a in xs) < n:
-                cand = rng.uniform(0, length, 2 * n)
-                xs.append(cand[rng.uniform(0, 1 + amplitude, cand.size) < 1 + amplitude * np.cos(k * cand)])
-            x[r] = np.concatenate(xs)[:n]
-    elif kind == "temperature":  # peculiar velocities scaled to T(x) = T (1 + A cos kx)
-        for r in range(replicas):
-            w = v[r].mean(axis=0)
-            v[r] = w + (v[r] - w) * np.sqrt(1 + amplitude * np.cos(k * x[r]))[:, None]
-    else:
-        raise ValueError(kind)
-    v0 = math.sqrt(2.0 * T_meas / mass)
-    u = dsmc_units(dim)
-    ts, cs = [0.0], [[particle_probe(x[r], v[r], length, 1, v0, T_meas, mass) for r in range(replicas)]]
-    for j in range(int(math.ceil(t_run / (dt * per)))):
-        advance(per)
-        ts.append((j + 1) * per * dt)
-        cs.append([particle_probe(x[r], v[r], length, 1, v0, T_meas, mass) for r in range(replicas)])
-    c = np.transpose(np.array(cs), (1, 0, 2))
-    info = {"n": n, "replicas": replicas, "cells": n_cells, "cell": cell, "dt": dt, "T_meas_over_T_st": T_meas / T_ref,
-            "k_l_dsmc": k_l, "amplitude": amplitude}
-    return np.array(ts) * u["time"], c, info
+    box = SlabDSMC(alpha, 1.0, 2, k_l=k_l, cell=cell, dt=dt, per_cell=per_cell, replicas=replicas, seed=seed,
+                   modes=2, sample_every=sample)
+    box.advance(box.steps(t_equil))
+    box.perturb(Wave(kind, amplitude, 1))
+    t0 = box.step * box.dt
+    snaps = [box.probe(), box.advance(box.steps(t_run))]
+    f0, f = (s.fields(1) for s in snaps)
+    c = np.concatenate([np.stack([g["n"], g["u"][0], g["u"][1], g["T"]], axis=-1) for g in (f0, f)], axis=1)
+    ts = np.concatenate([snaps[0].t, snaps[1].t]) - t0
+    info = {"n": box.n, "replicas": replicas, "cells": box.n_cells, "cell": box.cell, "dt": dt,
+            "T_meas_over_T_st": float(f0["T0"].mean()) / box.T_ref, "k_l_dsmc": k_l, "amplitude": amplitude}
+    u = dsmc_units(2)
+    return ts * u["time"], c, info
 
 
 def main(argv=None):
@@ -144,7 +95,7 @@ def main(argv=None):
               f"{(ds - lin) / de if de > 0 else math.nan:+.2f} |")
     from deltagas.io import write_json
 
-    write_json(out / f"dsmc_comparison_kl{a.k_l:g}.json", jsonable({"rows": rows, "runs": res}))
+    write_json(out / f"dsmc_comparison_kl{a.k_l:g}.json", {"rows": rows, "runs": res})
 
 
 if __name__ == "__main__":

@@ -68,8 +68,8 @@ REC_DT, REC_SUM_V2, REC_SUM_V4, REC_SUM_V6, REC_UX, REC_UY, REC_UZ = 0, 1, 2, 3,
 REC_NCAND, REC_NCOLL, REC_SUM_GN, REC_SUM_GN2, REC_NRAISE, REC_SMAX = 7, 8, 9, 10, 11, 12
 N_REC = 13
 # accumulator slots of collide_group
-ACC_NCAND, ACC_NCOLL, ACC_SUM_GN, ACC_SUM_GN2, ACC_NRAISE, ACC_XFER = 0, 1, 2, 3, 4, 5
-N_ACC = 6
+ACC_NCAND, ACC_NCOLL, ACC_SUM_GN, ACC_SUM_GN2, ACC_NRAISE = 0, 1, 2, 3, 4
+N_ACC = 5
 
 
 # ------------------------------------------------------------------------------------ primitives
@@ -182,10 +182,73 @@ def _speed2(v, i, dim, wx, wy, wz):
     return q
 
 
+@njit(cache=True, inline="always")
+def small_phase(t):
+    """(cos t, sin t) by their Taylor series through t^15, exact to round-off for |t| <= 0.4 (the largest
+    offset of a particle from its cell centre, in radians of the base mode, is pi / n_cells <= 0.4)."""
+    t2 = t * t
+    c = 1.0 + t2 * (-1.0 / 2 + t2 * (1.0 / 24 + t2 * (-1.0 / 720 + t2 * (1.0 / 40320 + t2 * (
+        -1.0 / 3628800 + t2 * (1.0 / 479001600 + t2 * (-1.0 / 87178291200)))))))
+    sn = t * (1.0 + t2 * (-1.0 / 6 + t2 * (1.0 / 120 + t2 * (-1.0 / 5040 + t2 * (1.0 / 362880 + t2 * (
+        -1.0 / 39916800 + t2 * (1.0 / 6227020800 + t2 * (-1.0 / 1307674368000))))))))
+    return c, sn
+
+
+@njit(cache=True, inline="always")
+def transfer(v, i, j, dim, kick, sx, sy, sz, xr, kwave, xc, cph, tacc):
+    """Fourier book-keeping of one collision (after :func:`collide_pair` with its ``kick``).
+
+    With phi(x) = exp(-i m kwave x) for the modes m = 0 .. M, the collision changes the Fourier sums of the
+    momentum by dv_i (phi_i - phi_j) (dv_j = -dv_i) and of the kinetic energy (per unit mass) by
+    dE_i phi_i + dE_j phi_j = (dE_i + dE_j)/2 (phi_i + phi_j) + (dE_i - dE_j)/2 (phi_i - phi_j).  The
+    terms with phi_i - phi_j are the *collisional transfer* of momentum and energy between the positions of
+    the partners (a flux: -i k J_col); the first energy term is the *source* (the energy (2.9) the
+    collision creates, at the pair's mean phase).  tacc[m] accumulates (re, im) of: the d momentum transfers,
+    the energy transfer, the source.  Mode 0 receives the source only (its transfers vanish).
+    """
+    k2 = 0.5 * kick * kick
+    vis = v[i, 0] * sx + v[i, 1] * sy
+    vjs = v[j, 0] * sx + v[j, 1] * sy
+    if dim == 3:
+        vis += v[i, 2] * sz
+        vjs += v[j, 2] * sz
+    de_i = kick * vis - k2  # (|v_i'|^2 - |v_i|^2) / 2 from the post-collision velocity
+    de_j = -kick * vjs - k2
+    half_d = 0.5 * (de_i - de_j)
+    half_s = 0.5 * (de_i + de_j)
+    tacc[0, dim + 1, 0] += de_i + de_j
+    ci, si = small_phase(kwave * (xr[i] - xc))
+    cj, sj = small_phase(kwave * (xr[j] - xc))
+    pir, pii, pjr, pji = 1.0, 0.0, 1.0, 0.0
+    for m in range(1, tacc.shape[0]):
+        # (p)(c - i s): the m-th power of exp(-i kwave (x - xc))
+        pir, pii = pir * ci + pii * si, pii * ci - pir * si
+        pjr, pji = pjr * cj + pji * sj, pji * cj - pjr * sj
+        ar = cph[m - 1, 0]
+        ai = cph[m - 1, 1]
+        fir = ar * pir - ai * pii
+        fii = ar * pii + ai * pir
+        fjr = ar * pjr - ai * pji
+        fji = ar * pji + ai * pjr
+        dr = fir - fjr
+        di = fii - fji
+        tacc[m, 0, 0] += kick * sx * dr
+        tacc[m, 0, 1] += kick * sx * di
+        tacc[m, 1, 0] += kick * sy * dr
+        tacc[m, 1, 1] += kick * sy * di
+        if dim == 3:
+            tacc[m, 2, 0] += kick * sz * dr
+            tacc[m, 2, 1] += kick * sz * di
+        tacc[m, dim, 0] += half_d * dr
+        tacc[m, dim, 1] += half_d * di
+        tacc[m, dim + 1, 0] += half_s * (fir + fjr)
+        tacc[m, dim + 1, 1] += half_s * (fii + fji)
+
+
 # ------------------------------------------------------------------------- collisions in a group
 @njit(cache=True)
 def collide_group(v, vflat, start, count, dim, wx, wy, wz, smax, pair_rate, dt, alpha, delta,
-                  seed, tag_a, step, group, bi, bj, bu, acc, xr, kwave, cache_bytes):
+                  seed, tag_a, step, group, bi, bj, bu, acc, xr, kwave, xc, cph, tacc, cache_bytes):
     """Collisions of the particles ``v[start:start + count]`` during a time ``dt`` (majorant thinning).
 
     Parameters
@@ -199,10 +262,11 @@ def collide_group(v, vflat, start, count, dim, wx, wy, wz, smax, pair_rate, dt, 
     tag_a : int
         Second key word (stream tag base incl. the replica); tags TAG_PAIRS, TAG_SIGMA, TAG_ROUND are added.
     bi, bj : int64 work arrays of the batch length; bu : float64 work array of 3 x the batch length.
-    acc : float64 array (N_ACC,), accumulated: candidates, collisions, sum |g.s|, sum (g.s)^2, bound raises,
-        and (if ``kwave`` != 0) the collisional transfer sum dv_y,i (sin(k x_i) - sin(k x_j)) / k, where
-        ``xr`` holds the positions (the y-momentum moved from x_j to x_i by the collision; see
-        :mod:`deltagas.dsmc.inhomogeneous`).
+    acc : float64 array (N_ACC,), accumulated: candidates, collisions, sum |g.s|, sum (g.s)^2, bound raises.
+    xr, kwave, xc, cph, tacc
+        Fourier book-keeping of the collisions (only if ``kwave`` != 0): positions ``xr``, the base wave
+        number, the centre ``xc`` of the group's cell and ``cph[m - 1]`` = exp(-i m kwave xc) (re, im) for
+        the modes m = 1 .. M; :func:`transfer` adds every accepted collision to ``tacc`` (M + 1, dim + 2, 2).
     cache_bytes : int
         Groups whose velocities take at most this many bytes are treated as cache-resident: the random numbers
         of a batch are drawn in flat loops the compiler vectorises, without prefetch (+10-20 % at N = 1e4 and
@@ -278,8 +342,7 @@ def collide_group(v, vflat, start, count, dim, wx, wy, wz, smax, pair_rate, dt, 
             sx, sy, sz = sample_sigma_hat(gx, gy, gz, g, dim, base_s, SIGMA_COUNTERS * (c + q))
             gn = collide_pair(v, i, j, dim, sx, sy, sz, alpha, delta)
             if kwave != 0.0:
-                dvy = (-0.5 * (1.0 + alpha) * gn + delta) * sy
-                acc[ACC_XFER] += dvy * (math.sin(kwave * xr[i]) - math.sin(kwave * xr[j])) / kwave
+                transfer(v, i, j, dim, -0.5 * (1.0 + alpha) * gn + delta, sx, sy, sz, xr, kwave, xc, cph, tacc)
             acc[ACC_NCOLL] += 1.0
             acc[ACC_SUM_GN] -= gn
             acc[ACC_SUM_GN2] += gn * gn
@@ -413,6 +476,8 @@ def homogeneous_chunk(v, seed, step0, n_steps, replica0, alpha, delta, mass, pai
         bu = np.empty(3 * batch)
         acc = np.zeros(N_ACC)
         no_x = np.zeros(1)
+        no_ph = np.zeros((0, 2))
+        no_t = np.zeros((0, d + 2, 2))
         tag_a = TAG_STRIDE * (replica0 + r)
         for s in range(n_steps):
             out = rec[r, s]
@@ -430,7 +495,7 @@ def homogeneous_chunk(v, seed, step0, n_steps, replica0, alpha, delta, mass, pai
             for a in range(N_ACC):
                 acc[a] = 0.0
             collide_group(vr, vflat, 0, N, d, 0.0, 0.0, 0.0, smax, pair_rate, dt, alpha, delta,
-                          seed, tag_a, step0 + s, 0, bi, bj, bu, acc, no_x, 0.0, cache_bytes)
+                          seed, tag_a, step0 + s, 0, bi, bj, bu, acc, no_x, 0.0, 0.0, no_ph, no_t, cache_bytes)
             out[REC_DT] = dt
             out[REC_NCAND] = acc[ACC_NCAND]
             out[REC_NCOLL] = acc[ACC_NCOLL]
@@ -440,11 +505,28 @@ def homogeneous_chunk(v, seed, step0, n_steps, replica0, alpha, delta, mass, pai
 
 
 # ------------------------------------------------------------------------- inhomogeneous kernel
-# columns of the per-sample record of the shear-wave kernel
-SREC_TIME, SREC_AS, SREC_AC, SREC_PXYC, SREC_VXSC, SREC_VXCC, SREC_SUM_V2, SREC_UX = 0, 1, 2, 3, 4, 5, 6, 7
-SREC_UY, SREC_NCOLL, SREC_NCAND, SREC_SUM_GN, SREC_SUM_GN2, SREC_NRAISE, SREC_SUM_VY2 = 8, 9, 10, 11, 12, 13, 14
-SREC_PXYC_PRE, SREC_XFER, SREC_AS_PRE = 15, 16, 17
-N_SREC = 18
+# The slab kernel: positions resolved along x (periodic, n_cells slabs), d = 2 or 3 velocities.  Per sample
+# it records the scalars below and, for every mode m = 0 .. M (m = 0: box totals), the complex Fourier sums
+# sum_i psi_i exp(-i m k x_i) (re, im) of the quantities (per unit mass):
+#   post-collision:  1, v_a (a < d), e = |v|^2/2, v_x v_a (a < d), e v_x        (2d + 3)
+#   pre-collision (at the same positions, velocities before the step's collisions):  v_x v_a, e v_x  (d + 1)
+#   collisions of the sample period: momentum transfer (d), energy transfer, energy source  (d + 2)
+# (see :func:`transfer`; the time integrals over the period, not rates).
+SLAB_TIME, SLAB_NCOLL, SLAB_NCAND, SLAB_SUM_GN, SLAB_SUM_GN2, SLAB_NRAISE, SLAB_SUM_V4 = 0, 1, 2, 3, 4, 5, 6
+SLAB_NSCALAR = 7
+
+
+def slab_layout(dim: int) -> dict:
+    """Offsets (in complex quantities) of the per-mode block of a slab record, and its length."""
+    d = dim
+    lay = {"n": 0, "p": 1, "e": d + 1, "fp": d + 2, "fe": 2 * d + 2, "pre_fp": 2 * d + 3, "pre_fe": 3 * d + 3,
+           "tp": 3 * d + 4, "te": 4 * d + 4, "src": 4 * d + 5, "per_mode": 4 * d + 6}
+    return lay
+
+
+def slab_record_width(dim: int, n_modes: int) -> int:
+    """Floats per sample of the slab record with modes 0 .. n_modes."""
+    return SLAB_NSCALAR + 2 * (n_modes + 1) * slab_layout(dim)["per_mode"]
 
 
 @njit(cache=True, inline="always")
@@ -457,85 +539,152 @@ def _cell_of(x, inv_dx, n_cells):
     return c
 
 
-@njit(cache=True, parallel=True)
-def shear_chunk(x, v, xb, vb, counts, offsets, seed, step0, n_steps, sample_every, replica0, alpha,
-                delta, length, n_cells, pair_rate, dt, k, batch, rec, cache_bytes=config.DSMC_IN_CACHE_BYTES):
-    """Advance every replica of the 1-d-in-space, 2-d-in-velocity periodic DSMC by ``n_steps`` steps of dt.
+@njit(cache=True)
+def _stream_sort_periodic(xr, vr, xo, vo, cell_of, cnt, off, dt, length, inv_dx, n_cells):
+    """Free streaming x += v_x dt in the periodic box [0, length) and a stable counting sort of the particles
+    by slab into (xo, vo); off[c] is then the first particle of cell c.  (The geometry of the box lives here:
+    walls or a second resolved direction change this function and the cell index.)"""
+    N, d = vr.shape
+    for c in range(n_cells + 1):
+        cnt[c] = 0
+    for i in range(N):
+        xi = xr[i] + vr[i, 0] * dt
+        xi -= length * math.floor(xi / length)
+        if xi >= length:
+            xi -= length
+        xr[i] = xi
+        c = _cell_of(xi, inv_dx, n_cells)
+        cell_of[i] = c
+        cnt[c] += 1
+    off[0] = 0
+    for c in range(n_cells):
+        off[c + 1] = off[c] + cnt[c]
+    for c in range(n_cells):
+        cnt[c] = off[c]
+    for i in range(N):
+        c = cell_of[i]
+        p = cnt[c]
+        cnt[c] = p + 1
+        xo[p] = xr[i]
+        for a in range(d):
+            vo[p, a] = vr[i, a]
 
-    x (R, N) positions in [0, length), v (R, N, 2) velocities; xb, vb same-shape buffers; counts,
-    offsets (R, n_cells + 1) int64 work arrays.  A step is: free streaming x += v_x dt (periodic),
-    a stable counting sort of the particles by cell (arrays permuted, so a cell is contiguous), and the
-    collisions of every cell during dt (:func:`collide_group`, group key = cell).  Every
-    ``sample_every`` steps (at the end of the step; ``step0`` and ``n_steps`` are multiples of it) a
-    record is written to rec[r, (s + 1) // sample_every - 1]: time, the amplitudes A_s = (2/N) sum v_y sin(kx) and
-    A_c = (2/N) sum v_y cos(kx), (2/N) sum v_x v_y cos(kx) after and (PXYC_PRE) before the collisions of
-    the step, (2/N) sum v_x sin(kx) cos(kx), (2/N) sum v_x cos(kx)^2, sum |v|^2, mean velocity, sum v_y^2,
-    and the collision sums of the sample period, including the collisional momentum transfer (XFER,
-    (2/N) sum dv_y,i (sin k x_i - sin k x_j) / k).
+
+@njit(cache=True)
+def _phases(xr, k, cs, sn):
+    for i in range(xr.shape[0]):
+        cs[i] = math.cos(k * xr[i])
+        sn[i] = math.sin(k * xr[i])
+
+
+@njit(cache=True)
+def _probe(vr, cs, sn, out, n_modes, pre):
+    """Fourier sums of the slab record (see the layout above) into ``out`` (the record of one sample):
+    post-collision quantities, or (``pre``) the fluxes before the collisions.  Modes m >= 2 by powers of the
+    mode-1 phase."""
+    N, d = vr.shape
+    per = 4 * d + 6
+    base0 = SLAB_NSCALAR
+    q_pre = 2 * d + 3
+    v4 = 0.0
+    for i in range(N):
+        vx = vr[i, 0]
+        e = vx * vx
+        for a in range(1, d):
+            e += vr[i, a] * vr[i, a]
+        if not pre:
+            v4 += e * e
+        e *= 0.5
+        pr, pim = 1.0, 0.0
+        for m in range(n_modes + 1):
+            if m > 0:  # (p)(cs - i sn)
+                pr, pim = pr * cs[i] + pim * sn[i], pim * cs[i] - pr * sn[i]
+            b = base0 + 2 * per * m
+            if pre:
+                o = b + 2 * q_pre
+                for a in range(d):
+                    w = vx * vr[i, a]
+                    out[o + 2 * a] += w * pr
+                    out[o + 2 * a + 1] += w * pim
+                w = e * vx
+                out[o + 2 * d] += w * pr
+                out[o + 2 * d + 1] += w * pim
+            else:
+                out[b] += pr
+                out[b + 1] += pim
+                for a in range(d):
+                    w = vr[i, a]
+                    out[b + 2 + 2 * a] += w * pr
+                    out[b + 3 + 2 * a] += w * pim
+                out[b + 2 * (d + 1)] += e * pr
+                out[b + 2 * (d + 1) + 1] += e * pim
+                o = b + 2 * (d + 2)
+                for a in range(d):
+                    w = vx * vr[i, a]
+                    out[o + 2 * a] += w * pr
+                    out[o + 2 * a + 1] += w * pim
+                w = e * vx
+                out[o + 2 * d] += w * pr
+                out[o + 2 * d + 1] += w * pim
+    if not pre:
+        out[SLAB_SUM_V4] = v4
+
+
+@njit(cache=True, parallel=True)
+def slab_chunk(x, v, xb, vb, seed, step0, n_steps, sample_every, replica0, alpha, delta, length, n_cells,
+               pair_rate, dt, k, n_modes, batch, rec, cache_bytes=config.DSMC_IN_CACHE_BYTES):
+    """Advance every replica of the slab DSMC by ``n_steps`` steps of dt.
+
+    x (R, N) positions in [0, length), v (R, N, d) velocities; xb, vb same-shape work buffers.  A step is
+    Bird's splitting: free streaming along x (periodic), a stable counting sort into ``n_cells`` slabs (a
+    cell is then contiguous), and the collisions of every cell during dt (:func:`collide_group` with the
+    cell's mean velocity, the exact bound of its speeds, Bird's pair rate and the group key = cell; the
+    Fourier book-keeping of :func:`transfer` for the modes 0 .. n_modes of k).  Every ``sample_every``
+    steps (step0 and n_steps are multiples of it) the slab record of the sample (layout above) is written
+    to rec[r, (s + 1) // sample_every - 1].  Replicas run in parallel, one per thread.
     """
     R, N = x.shape
+    d = v.shape[2]
     inv_dx = n_cells / length
+    dx = length / n_cells
+    nt = d + 2
+    cph = np.empty((n_cells, max(n_modes, 1), 2))
+    for c in range(n_cells):
+        xc = (c + 0.5) * dx
+        for m in range(n_modes):
+            cph[c, m, 0] = math.cos((m + 1) * k * xc)
+            cph[c, m, 1] = -math.sin((m + 1) * k * xc)
     for r in prange(R):
         xr = x[r]
         vr = v[r]
-        xbr = xb[r]
-        vbr = vb[r]
-        cnt = counts[r]
-        off = offsets[r]
+        xo = xb[r]
+        vo = vb[r]
+        swapped = False
+        cnt = np.zeros(n_cells + 1, np.int64)
+        off = np.zeros(n_cells + 1, np.int64)
+        cell_of = np.empty(N, np.int64)
+        cs = np.empty(N)
+        sn = np.empty(N)
         bi = np.empty(batch, np.int64)
         bj = np.empty(batch, np.int64)
         bu = np.empty(3 * batch)
         acc = np.zeros(N_ACC)
         acc_sample = np.zeros(N_ACC)
-        cell_of = np.empty(N, np.int64)
-        sin_buf = np.empty(N)
-        cos_buf = np.empty(N)
+        tacc = np.zeros((n_modes + 1, nt, 2))
         tag_a = TAG_STRIDE * (replica0 + r)
-        vflat = vr.reshape(N * 2)
         for s in range(n_steps):
             step = step0 + s
-            # free streaming along x, periodic
-            for i in range(N):
-                xi = xr[i] + vr[i, 0] * dt
-                xi -= length * math.floor(xi / length)
-                if xi >= length:
-                    xi -= length
-                xr[i] = xi
-            # stable counting sort by cell into the buffers, then copy back
-            for c in range(n_cells + 1):
-                cnt[c] = 0
-            for i in range(N):
-                c = _cell_of(xr[i], inv_dx, n_cells)
-                cell_of[i] = c
-                cnt[c] += 1
-            off[0] = 0
-            for c in range(n_cells):
-                off[c + 1] = off[c] + cnt[c]
-            for c in range(n_cells):
-                cnt[c] = off[c]
-            for i in range(N):
-                c = cell_of[i]
-                p = cnt[c]
-                cnt[c] = p + 1
-                xbr[p] = xr[i]
-                vbr[p, 0] = vr[i, 0]
-                vbr[p, 1] = vr[i, 1]
-            for i in range(N):
-                xr[i] = xbr[i]
-                vr[i, 0] = vbr[i, 0]
-                vr[i, 1] = vbr[i, 1]
+            _stream_sort_periodic(xr, vr, xo, vo, cell_of, cnt, off, dt, length, inv_dx, n_cells)
+            xr, xo = xo, xr
+            vr, vo = vo, vr
+            swapped = not swapped
+            vflat = vr.reshape(N * d)
             sampling = (step + 1) % sample_every == 0
-            pre = 0.0
-            as_pre = 0.0
-            if sampling:  # kinetic stress and amplitude before the collisions (end of the streaming)
-                for i in range(N):
-                    sn = math.sin(k * xr[i])
-                    cs = math.cos(k * xr[i])
-                    sin_buf[i] = sn  # collisions do not move particles: reused after them
-                    cos_buf[i] = cs
-                    pre += vr[i, 0] * (vr[i, 1] * cs)
-                    as_pre += vr[i, 1] * sn
-            # collisions, cell by cell
+            if sampling:
+                out = rec[r, (s + 1) // sample_every - 1]
+                out[:] = 0.0
+                _phases(xr, k, cs, sn)  # collisions do not move particles: reused after them
+                _probe(vr, cs, sn, out, n_modes, True)
             for a in range(N_ACC):
                 acc[a] = 0.0
             for c in range(n_cells):
@@ -545,67 +694,45 @@ def shear_chunk(x, v, xb, vb, counts, offsets, seed, step0, n_steps, sample_ever
                     continue
                 wx = 0.0
                 wy = 0.0
+                wz = 0.0
                 for i in range(start, start + n_c):
                     wx += vr[i, 0]
                     wy += vr[i, 1]
+                    if d == 3:
+                        wz += vr[i, 2]
                 wx /= n_c
                 wy /= n_c
+                wz /= n_c
                 q_max = 0.0
                 for i in range(start, start + n_c):
-                    q = _speed2(vr, i, 2, wx, wy, 0.0)
+                    q = _speed2(vr, i, d, wx, wy, wz)
                     if q > q_max:
                         q_max = q
-                collide_group(vr, vflat, start, n_c, 2, wx, wy, 0.0, math.sqrt(q_max) * (1.0 + 1e-12),
+                collide_group(vr, vflat, start, n_c, d, wx, wy, wz, math.sqrt(q_max) * (1.0 + 1e-12),
                               pair_rate, dt, alpha, delta, seed, tag_a, step, c, bi, bj, bu, acc, xr, k,
-                              cache_bytes)
+                              (c + 0.5) * dx, cph[c], tacc, cache_bytes)
             for a in range(N_ACC):
                 acc_sample[a] += acc[a]
             if sampling:
-                out = rec[r, (s + 1) // sample_every - 1]
-                out[SREC_PXYC_PRE] = 2.0 * pre / N
-                out[SREC_AS_PRE] = 2.0 * as_pre / N
-                out[SREC_XFER] = 2.0 * acc_sample[ACC_XFER] / N
-                a_s = 0.0
-                a_c = 0.0
-                pxy = 0.0
-                vxsc = 0.0
-                vxcc = 0.0
-                s2 = 0.0
-                sy2 = 0.0
-                ux = 0.0
-                uy = 0.0
-                for i in range(N):
-                    sn = sin_buf[i]
-                    cs = cos_buf[i]
-                    vx = vr[i, 0]
-                    vy = vr[i, 1]
-                    a_s += vy * sn
-                    a_c += vy * cs
-                    pxy += vx * vy * cs
-                    vxsc += vx * sn * cs
-                    vxcc += vx * cs * cs
-                    s2 += vx * vx + vy * vy
-                    sy2 += vy * vy
-                    ux += vx
-                    uy += vy
-                out[SREC_TIME] = (step + 1) * dt
-                out[SREC_AS] = 2.0 * a_s / N
-                out[SREC_AC] = 2.0 * a_c / N
-                out[SREC_PXYC] = 2.0 * pxy / N
-                out[SREC_VXSC] = 2.0 * vxsc / N
-                out[SREC_VXCC] = 2.0 * vxcc / N
-                out[SREC_SUM_V2] = s2
-                out[SREC_SUM_VY2] = sy2
-                out[SREC_UX] = ux / N
-                out[SREC_UY] = uy / N
-                out[SREC_NCOLL] = acc_sample[ACC_NCOLL]
-                out[SREC_NCAND] = acc_sample[ACC_NCAND]
-                out[SREC_SUM_GN] = acc_sample[ACC_SUM_GN]
-                out[SREC_SUM_GN2] = acc_sample[ACC_SUM_GN2]
-                out[SREC_NRAISE] = acc_sample[ACC_NRAISE]
+                _probe(vr, cs, sn, out, n_modes, False)
+                per = 4 * d + 6
+                for m in range(n_modes + 1):
+                    o = SLAB_NSCALAR + 2 * (per * m + 3 * d + 4)
+                    for q in range(nt):
+                        out[o + 2 * q] = tacc[m, q, 0]
+                        out[o + 2 * q + 1] = tacc[m, q, 1]
+                tacc[:] = 0.0
+                out[SLAB_TIME] = (step + 1) * dt
+                out[SLAB_NCOLL] = acc_sample[ACC_NCOLL]
+                out[SLAB_NCAND] = acc_sample[ACC_NCAND]
+                out[SLAB_SUM_GN] = acc_sample[ACC_SUM_GN]
+                out[SLAB_SUM_GN2] = acc_sample[ACC_SUM_GN2]
+                out[SLAB_NRAISE] = acc_sample[ACC_NRAISE]
                 for a in range(N_ACC):
                     acc_sample[a] = 0.0
-
+        if swapped:
+            x[r, :] = xr
+            v[r, :, :] = vr
 
 # ------------------------------------------------------------------------------- test wrappers
 @njit(cache=True)
