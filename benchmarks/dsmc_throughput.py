@@ -1,7 +1,9 @@
 #!/usr/bin/env python
 """Throughput of the homogeneous DSMC kernel: collisions per second per core (d = 2, alpha = 0.9, the
 steady state), N = 1e4 ... 1e7, against the same algorithm written with vectorised NumPy, and the scaling
-with both cores (independent replicas, one per thread; results do not depend on the thread count).
+with both cores (independent replicas, one per thread; results do not depend on the thread count).  Then the
+inhomogeneous slab kernel (d = 2 and 3) against the shear-wave kernel it replaced (read from git at
+SHEAR_BASELINE_COMMIT), on the same set-up, timed alternately.
 
     python benchmarks/dsmc_throughput.py [--sizes 1e4 1e5 1e6 1e7] [--seconds 3] [--out results/dsmc/benchmark.json]
 
@@ -124,6 +126,85 @@ def _numpy_rate(n, seconds, repeats):
     return best
 
 
+# ------------------------------------------------------------------------------ inhomogeneous
+#: The commit whose shear-wave kernel (``shear_chunk``, d = 2) is the baseline of the slab kernel.
+SHEAR_BASELINE_COMMIT = "5c1c6ea"
+
+
+def _baseline_shear_module():
+    """The kernels module of SHEAR_BASELINE_COMMIT, read from git and compiled (None without git)."""
+    import importlib.util
+    import subprocess
+    import tempfile
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent
+    try:
+        src = subprocess.run(["git", "show", f"{SHEAR_BASELINE_COMMIT}:deltagas/dsmc/_kernels.py"], cwd=root,
+                             capture_output=True, text=True, check=True).stdout
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    src = src.replace("from .. import config", "from deltagas import config").replace(
+        "from .._rng import", "from deltagas._rng import")
+    path = Path(tempfile.mkdtemp()) / "baseline_shear_kernels.py"
+    path.write_text(src)
+    spec = importlib.util.spec_from_file_location("baseline_shear_kernels", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def _slab_setup(n, dim, per_cell=40, cell=0.25, replicas=1):
+    from deltagas.dsmc.observables import mean_free_path
+
+    st = steady_state(ALPHA, dim)
+    t_st = st.temperature(1.0)
+    n_cells = n // per_cell
+    length = n_cells * cell * mean_free_path(1.0, 1.0, dim)
+    x = np.empty((replicas, n_cells * per_cell))
+    v = np.empty((replicas, n_cells * per_cell, dim))
+    K.init_positions(x, 1, length, 0)
+    K.init_velocities(v, 1, 0, 0)
+    v *= math.sqrt(t_st)
+    tau = 1.0 / (frequency_constant(dim) * math.sqrt(2.0 * t_st))
+    return x, v, length, n_cells, 2 * math.pi / length, beta(dim) / per_cell, 0.1 * tau
+
+
+def _inhomogeneous_rates(n, dim, seconds, repeats, base, threads=1, replicas=1):
+    """Collisions per second of the slab kernel (modes 0..2 probed every 10 steps, dt = tau/10, 40 per cell)
+    and, for d = 2, of the baseline shear kernel on the same set-up."""
+    numba.set_num_threads(threads)
+    x, v, length, n_cells, k, pair_rate, dt = _slab_setup(n, dim, replicas=replicas)
+    steps = max(10, 10 * int(seconds * 3e6 / (0.05 * n * replicas) / 10))
+
+    def slab(xx, vv, ns):
+        rec = np.zeros((replicas, ns // 10, K.slab_record_width(dim, 2)))
+        K.slab_chunk(xx, vv, np.empty_like(xx), np.empty_like(vv), 1, 0, ns, 10, 0, ALPHA, 1.0, length, n_cells,
+                     pair_rate, dt, k, 2, 64, rec)
+        return rec[:, :, K.SLAB_NCOLL].sum()
+
+    def shear(xx, vv, ns):
+        rec = np.zeros((replicas, ns // 10, base.N_SREC))
+        base.shear_chunk(xx, vv, np.empty_like(xx), np.empty_like(vv), np.zeros((replicas, n_cells + 1), np.int64),
+                         np.zeros((replicas, n_cells + 1), np.int64), 1, 0, ns, 10, 0, ALPHA, 1.0, length, n_cells,
+                         pair_rate, dt, k, 64, rec)
+        return rec[:, :, base.SREC_NCOLL].sum()
+
+    kernels = {"slab": slab}
+    if base is not None and dim == 2:
+        kernels["shear"] = shear
+    best = {name: 0.0 for name in kernels}
+    for f in kernels.values():  # compile, warm up
+        f(x.copy(), v.copy(), 10)
+    for _ in range(repeats):
+        for name, f in kernels.items():  # alternate, so that both see the same machine load
+            xx, vv = x.copy(), v.copy()
+            t0 = time.perf_counter()
+            nc = f(xx, vv, steps)
+            best[name] = max(best[name], nc / (time.perf_counter() - t0))
+    return best
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description="DSMC throughput benchmark")
     p.add_argument("--sizes", type=float, nargs="+", default=[1e4, 1e5, 1e6, 1e7])
@@ -131,6 +212,10 @@ def main(argv=None):
     p.add_argument("--repeats", type=int, default=2, help="timed runs per number (best is kept)")
     p.add_argument("--numpy-max-n", type=float, default=1e7, help="largest N of the NumPy baseline")
     p.add_argument("--out", default="results/dsmc/benchmark.json")
+    p.add_argument("--no-inhomogeneous", dest="inhomogeneous", action="store_false",
+                   help="skip the slab kernel against the shear-wave baseline")
+    p.add_argument("--inhom-sizes", type=float, nargs="+", default=[1e5, 1e6],
+                   help="N of the inhomogeneous comparison (default 1e5 1e6)")
     args = p.parse_args(argv)
     cores = numba.config.NUMBA_NUM_THREADS
     rows = []
@@ -147,8 +232,26 @@ def main(argv=None):
                      "scaling": both / one})
         print(f"{n:>10.0e} {one:>14.3e}/s {base:>13.3e}/s {ratio:>7.1f} {both:>15.3e}/s {both / one:>8.2f}",
               flush=True)
+    inhom = []
+    if args.inhomogeneous:
+        base = _baseline_shear_module()
+        print(f"\ninhomogeneous kernels, alpha = {ALPHA} steady state, 40 particles per cell of l/4, dt = tau/10, "
+              f"records every 10 steps; baseline: shear_chunk of {SHEAR_BASELINE_COMMIT}"
+              + ("" if base is not None else " (not available: no git)"))
+        print(f"{'d':>2} {'N':>10} {'slab 1 core':>15} {'shear 1 core':>15} {'ratio':>7} {'slab 2 cores (2 replicas)':>27}")
+        for dim in (2, 3):
+            for n_f in args.inhom_sizes:
+                n = int(n_f)
+                one = _inhomogeneous_rates(n, dim, args.seconds, args.repeats, base)
+                two = (_inhomogeneous_rates(n, dim, args.seconds, args.repeats, None, threads=min(2, cores),
+                                            replicas=2)["slab"] if cores > 1 else math.nan)
+                sh = one.get("shear", math.nan)
+                inhom.append({"dim": dim, "n": n, "slab_1core": one["slab"], "shear_1core": sh,
+                              "ratio": one["slab"] / sh if sh == sh else math.nan, "slab_2cores": two})
+                print(f"{dim:>2} {n:>10.0e} {one['slab']:>13.3e}/s {sh:>13.3e}/s {one['slab'] / sh:>7.2f} "
+                      f"{two:>25.3e}/s", flush=True)
     numba.set_num_threads(cores)
-    write_json(args.out, run_record("benchmarks/dsmc_throughput.py", vars(args), rows=rows,
+    write_json(args.out, run_record("benchmarks/dsmc_throughput.py", vars(args), rows=rows, inhomogeneous=inhom,
                                     cores=cores, machine=platform.platform()))
     print(f"wrote {args.out}")
 

@@ -109,7 +109,7 @@ DSMC_SHEAR_KICKS = 4
 DSMC_SHEAR_DECAYS = 1.5
 #: Limits of the inhomogeneous solver: largest time step (mean free times) and cell (mean free paths),
 #: fewest particles per cell.
-#: Heat-mode runs (deltagas.dsmc.conductivity): replicas (even: amplitudes of alternating sign), waves per
+#: Heat-mode runs (deltagas.dsmc.heat): replicas (even: amplitudes of alternating sign), waves per
 #: replica and kind, the amplitude A of delta T/T and delta n/n, the window (from DSMC_HEAT_SKIP mean free
 #: times after a wave, DSMC_HEAT_DECAYS theoretical decay times of the heat mode).
 DSMC_HEAT_REPLICAS = 32
@@ -117,7 +117,7 @@ DSMC_HEAT_KICKS = 8
 DSMC_HEAT_AMPLITUDE = 0.2
 DSMC_HEAT_SKIP = 5.0
 DSMC_HEAT_DECAYS = 2.5
-#: The default star design of deltagas.dsmc.conductivity (k l, dx/l, dt/tau; base: middle k, smallest dx, dt).
+#: The default star design of deltagas.dsmc.heat (k l, dx/l, dt/tau; base: middle k, smallest dx, dt).
 DSMC_HEAT_KLS = (0.15, 0.2, 0.3)
 DSMC_HEAT_CELLS = (0.25, 0.5, 1.0)
 DSMC_HEAT_DTS = (0.1, 0.2, 0.4)

@@ -12,6 +12,8 @@ theory.steady      :func:`deltagas.steady_state`          alpha
 dsmc.steady        :func:`deltagas.dsmc.steady`           alpha
 dsmc.relax         :func:`deltagas.dsmc.relax`            alpha, t0_ratio
 dsmc.viscosity     :func:`deltagas.dsmc.shear_wave`       alpha (one design point k_l, cell, dt)
+dsmc.heat          :func:`deltagas.dsmc.heat_point`       alpha (one design point k_l, cell, dt)
+dsmc.gap           :func:`deltagas.dsmc.gap_run`          alpha (the k = 0 heat mode at one dt)
 md.steady          :func:`deltagas.md.run_steady`         alpha, phi, n
 md.viscosity       :func:`deltagas.md.run_viscosity`      alpha, phi, n
 =================  =====================================  ===========================================
@@ -41,6 +43,8 @@ KINDS: dict[str, str] = {
     "dsmc.steady": "deltagas.campaigns.kinds:dsmc_steady",
     "dsmc.relax": "deltagas.campaigns.kinds:dsmc_relax",
     "dsmc.viscosity": "deltagas.campaigns.kinds:dsmc_viscosity",
+    "dsmc.heat": "deltagas.campaigns.kinds:dsmc_heat",
+    "dsmc.gap": "deltagas.campaigns.kinds:dsmc_gap",
     "md.steady": "deltagas.campaigns.kinds:md_steady",
     "md.viscosity": "deltagas.campaigns.kinds:md_viscosity",
     "test.echo": "deltagas.campaigns.kinds:test_echo",
@@ -116,6 +120,8 @@ def _simulation(path: str, exclude=(), **fixed):
 dsmc_steady = _simulation("deltagas.dsmc:steady", progress=False, threads=1)
 dsmc_relax = _simulation("deltagas.dsmc:relax", exclude=("normal",), progress=False, threads=1)
 dsmc_viscosity = _simulation("deltagas.dsmc:shear_wave", progress=False, threads=1)  # one design point
+dsmc_heat = _simulation("deltagas.dsmc:heat_point", exclude=("z_T",), progress=False, threads=1)  # one point
+dsmc_gap = _simulation("deltagas.dsmc:gap_run", progress=False, threads=1)
 md_steady = _simulation("deltagas.md:run_steady", progress=False)
 md_viscosity = _simulation("deltagas.md:run_viscosity", progress=False)
 

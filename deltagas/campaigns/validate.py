@@ -40,7 +40,16 @@ from .sweep import run_sweep
 RELAX_RUNS = ((10.0, "maxwell"), (10.0, "shell"), (3.0, "maxwell"), (0.3, "maxwell"), (0.1, "maxwell"),
               (0.1, "shell"))
 
-#: The standard campaigns.  ``viscosity``: alpha -> design points (k l, dx / l, dt / tau).
+#: Design points (k l, dx / l, dt / tau[, kicks]) of the heat runs (kappa_bar, mu_bar): a star around
+#: (0.2, 0.25, 0.1), the cell and time-step arms with half the waves (their slopes are small and enter the
+#: intercept with weights dx0^2 / dx^2, dt0^2 / dt^2).
+HEAT_STAR = ((0.15, 0.25, 0.1), (0.2, 0.25, 0.1), (0.3, 0.25, 0.1), (0.2, 0.5, 0.1, 0.5), (0.2, 1.0, 0.1, 0.5),
+             (0.2, 0.25, 0.2, 0.5), (0.2, 0.25, 0.4, 0.5))
+HEAT_QUICK = ((0.2, 0.25, 0.1), (0.3, 0.25, 0.1))
+
+#: The standard campaigns.  ``viscosity``: alpha -> design points (k l, dx / l, dt / tau) in d = 2
+#: (``viscosity_d3``: the same in d = 3); ``heat``: (alpha, d) -> design points (the k = 0 gap runs follow
+#: from the time steps), replicas, waves per replica and kind (times the point's factor), gap settings.
 CAMPAIGNS: dict[str, dict] = {
     "quick": {
         "steady": {"alphas": (0.5, 0.6, 0.7, 0.8, 0.9, 0.95), "dims": (2,), "n": 50_000, "replicas": 2,
@@ -50,6 +59,8 @@ CAMPAIGNS: dict[str, dict] = {
                       "replicas": 384, "seed": 21},
         "md_steady": {"alphas": (0.8, 0.9), "phi": 0.01, "n": 4000, "seeds": (1,)},
         "md_viscosity": None,
+        "heat": {"points": {(0.8, 2): HEAT_QUICK}, "replicas": 32, "kicks": 8,
+                 "gap": {"n": 10_000, "replicas": 16, "kicks": 8}, "seed": 31},
     },
     "full": {
         "steady": {"alphas": (0.5, 0.6, 0.7, 0.8, 0.9, 0.95), "dims": (2, 3), "n": 200_000, "replicas": 2,
@@ -63,6 +74,9 @@ CAMPAIGNS: dict[str, dict] = {
         "md_steady": {"alphas": (0.5, 0.7, 0.8, 0.9, 0.95), "phi": 0.01, "n": 10_000, "seeds": (1,)},
         "md_viscosity": {"alphas": (0.8, 0.9, 1.0), "phi": 0.05, "n": 4000, "modes": (1, 2, 3, 4), "decays": 400,
                          "seeds": (1,)},
+        "viscosity_d3": {"points": {0.8: ((0.2, 0.25, 0.1), (0.3, 0.25, 0.1))}, "replicas": 256, "seed": 23},
+        "heat": {"points": {(a, 2): HEAT_STAR for a in (0.7, 0.8, 0.9, 1.0)} | {(0.8, 3): HEAT_STAR},
+                 "replicas": 64, "kicks": 16, "gap": {"n": 10_000, "replicas": 32, "kicks": 8}, "seed": 31},
     },
 }
 
@@ -87,6 +101,12 @@ def campaign_jobs(name: str = "quick") -> dict[str, list[Job]]:
                                                     "replicas": v["replicas"], "delta": 0.0 if a == 1.0 else 1.0},
                                  v["seed"] + 7919 * i)
                         for a, pts in v["points"].items() for i, (k, dx, dt) in enumerate(pts)]
+    v3 = c.get("viscosity_d3")
+    out["viscosity"] += [Job.make("dsmc.viscosity", {"alpha": a, "k_l": k, "cell": dx, "dt": dt, "dim": 3,
+                                                     "replicas": v3["replicas"], "delta": 0.0 if a == 1.0 else 1.0},
+                                  v3["seed"] + 7919 * i)
+                         for a, pts in v3["points"].items() for i, (k, dx, dt) in enumerate(pts)] if v3 else []
+    out["heat"], out["gap"] = heat_jobs(c["heat"]) if c.get("heat") else ([], [])
     m = c["md_steady"]
     out["md_steady"] = [Job.make("md.steady", {"alpha": a, "phi": m["phi"], "n": m["n"], "dim": 2}, seed)
                         for a in m["alphas"] for seed in m["seeds"]] if m else []
@@ -98,6 +118,26 @@ def campaign_jobs(name: str = "quick") -> dict[str, list[Job]]:
         for j in jobs:
             check_params(j.kind, j.parameters)
     return out
+
+
+def heat_jobs(spec) -> tuple[list[Job], list[Job]]:
+    """The dsmc.heat and dsmc.gap jobs of a heat specification (see :data:`CAMPAIGNS`), seeded as in
+    :func:`deltagas.dsmc.heat`: design point i gets seed + 7919 i, the gap at the j-th smallest dt
+    seed + 1000003 + j."""
+    heat, gap = [], []
+    for (alpha, dim), pts in spec["points"].items():
+        delta = 0.0 if alpha == 1.0 else 1.0
+        for i, pt in enumerate(pts):
+            k, dx, dt = pt[:3]
+            kicks = max(1, int(round(spec["kicks"] * (pt[3] if len(pt) > 3 else 1.0))))
+            heat.append(Job.make("dsmc.heat", {"alpha": alpha, "dim": dim, "k_l": k, "cell": dx, "dt": dt,
+                                               "delta": delta, "replicas": spec["replicas"], "kicks": kicks},
+                                 spec["seed"] + 7919 * i))
+        if alpha < 1.0:
+            for j, dt in enumerate(sorted({pt[2] for pt in pts})):
+                gap.append(Job.make("dsmc.gap", {"alpha": alpha, "dim": dim, "dt": dt, "delta": delta,
+                                                 **spec["gap"]}, spec["seed"] + 1000003 + j))
+    return heat, gap
 
 
 # ---------------------------------------------------------------------------------- comparisons
@@ -256,9 +296,9 @@ def _analyse_viscosity(records, fig_dir, formats):
     groups = defaultdict(list)
     for rec in records:
         res = ShearWaveRun.from_dict(rec["results"])
-        groups[res.alpha].append(res)
+        groups[(res.dim, res.alpha)].append(res)
     comps, rows, points = [], [], []
-    for alpha, runs in sorted(groups.items()):
+    for (dim, alpha), runs in sorted(groups.items()):
         v = extrapolate(runs)
         fitted = v.coefficients["decay"]
         design = ", ".join(n for n, key in (("k", "k_l^2"), ("dx", "cell^2"), ("dt", "dt^2")) if key in fitted)
@@ -266,8 +306,10 @@ def _analyse_viscosity(records, fig_dir, formats):
         fixed += [] if "dt" in design else [f"dt = {runs[0].dt:g} tau"]
         note = f"{len(runs)} design points, extrapolated in {design} -> 0" + (
             f" (at {', '.join(fixed)}: not extrapolated)" if fixed else "")
-        comps.append(Comparison("DSMC shear", "eta_bar_st", alpha, 2, v.eta_bar.mean, v.eta_bar.err,
+        comps.append(Comparison("DSMC shear", "eta_bar_st", alpha, dim, v.eta_bar.mean, v.eta_bar.err,
                                 v.eta_bar_theory, "(4.2)" if alpha < 1 else "first Sonine (= 1)", note=note))
+        if dim == 3:
+            continue  # the extrapolation figure and the dsmc_vs_theory points are those of d = 2
         if alpha == 1.0:
             ok = abs(v.eta_bar.mean - ELASTIC_ETA_BOLTZMANN_2D) < 3 * v.eta_bar.err + 0.01
             comps.append(Comparison("DSMC shear", "eta_bar (elastic)", alpha, 2, v.eta_bar.mean, v.eta_bar.err,
@@ -276,6 +318,87 @@ def _analyse_viscosity(records, fig_dir, formats):
         points.append((alpha, v.eta_bar, "DSMC, extrapolated"))
     files = viscosity_extrapolation_figure(rows, fig_dir, formats, name="viscosity_extrapolation") if rows else []
     return comps, rows, points, files
+
+
+def analyse_heat(heat_records, gap_records):
+    """kappa_bar_st and mu_bar_st of every (alpha, d) of the heat runs: each design point takes the gap of its
+    dt (:func:`deltagas.dsmc.heat.apply_gap`), the design is extrapolated to k, dx, dt -> 0
+    (:func:`deltagas.dsmc.extrapolate_conductivity`).  Returns (comparisons, ConductivityResults)."""
+    from ..dsmc import GapRun, HeatRun, extrapolate_conductivity
+    from ..dsmc.heat import apply_gap
+    from ..dsmc.figures import ELASTIC_KAPPA_BOLTZMANN_2D
+
+    gaps = defaultdict(dict)
+    for rec in gap_records:
+        g = GapRun.from_dict(rec["results"])
+        gaps[(g.alpha, g.dim)][g.dt] = g
+    groups = defaultdict(list)
+    for rec in heat_records:
+        r = HeatRun.from_dict(rec["results"])
+        groups[(r.alpha, r.dim)].append(r)
+    comps, results = [], []
+    for (alpha, dim), runs in sorted(groups.items()):
+        g = gaps.get((alpha, dim), {})
+        if alpha < 1.0:
+            missing = sorted({r.dt for r in runs} - set(g))
+            if missing:
+                continue  # the gap runs of these time steps are not done: no honest method (a) yet
+            runs = [apply_gap(r, g[r.dt].z_T) for r in runs]
+        res = extrapolate_conductivity(runs, [g[dt] for dt in sorted(g)])
+        results.append(res)
+        fitted = res.slopes["kappa_bar"]
+        design = ", ".join(n for n, key in (("k", "k_l^2"), ("dx", "cell^2"), ("dt", "dt^2")) if key in fitted)
+        note = f"{len(runs)} design points, extrapolated in {design or 'nothing'} -> 0"
+        for q, th_key, eq in (("kappa_bar", "kappa_bar", "(4.3)"), ("mu_bar", "mu_bar", "(4.4)")):
+            for m, label in (("", "combined"), ("_modes", "modes (a)"), ("_flux", "flux (b)")):
+                me = getattr(res, q + m)
+                for f, fl in (("verified", "verified"), ("seed", "as printed")):
+                    th = getattr(res, f"{th_key}_theory_{f}")
+                    comps.append(Comparison("DSMC heat", f"{q}_st {label}", alpha, dim, me.mean, me.err, th,
+                                            f"{eq} {fl}" if alpha < 1 else "first Sonine",
+                                            note=note, relative=q == "kappa_bar"))
+        if alpha == 1.0 and dim == 2:
+            k = res.kappa_bar
+            comps.append(Comparison("DSMC heat", "kappa_bar (elastic)", alpha, dim, k.mean, k.err,
+                                    ELASTIC_KAPPA_BOLTZMANN_2D, "Boltzmann, hard disks", "within 1 % + 2 sigma",
+                                    abs(k.mean / ELASTIC_KAPPA_BOLTZMANN_2D - 1) < 0.01 + 2 * k.err))
+            mu = res.mu_bar
+            comps.append(Comparison("DSMC heat", "mu_bar (elastic)", alpha, dim, mu.mean, mu.err, 0.0,
+                                    "exactly 0", "within 2 sigma", abs(mu.mean) < 2 * mu.err, relative=False))
+    return comps, results
+
+
+def _heat_summary(res) -> dict:
+    """A ConductivityResult without the runs' series (JSON-sized)."""
+    d = res.as_dict()
+    for r in d["runs"]:
+        r.pop("series", None)
+        r.pop("loo", None)
+    for g in d["gaps"]:
+        for key in ("t", "decay", "decay_err"):
+            g.pop(key, None)
+    return d
+
+
+def heat_verdict(results) -> list[str]:
+    """One sentence per inelastic (alpha, d): which formula set of kappa_bar_st the particles support."""
+    lines = []
+    for r in results:
+        if r.alpha == 1.0:
+            continue
+        k = r.kappa_bar
+        sv, ss = r.sigmas["kappa_bar_verified"], r.sigmas["kappa_bar_seed"]
+        better = "verified" if abs(sv) < abs(ss) else "as printed"
+        gap = abs(r.kappa_bar_theory_verified - r.kappa_bar_theory_seed) / k.err if k.err > 0 else math.nan
+        lines.append(f"alpha = {r.alpha:g}, d = {r.dim}: kappa_bar_st = {_fmt(k.mean, k.err)} "
+                     f"({100 * k.err / abs(k.mean):.1f} %) lies {sv:+.1f} sigma from the verified (4.3), "
+                     f"{r.kappa_bar_theory_verified:.4f}, and {ss:+.1f} sigma from the printed one, "
+                     f"{r.kappa_bar_theory_seed:.4f} (the two forms are {gap:.1f} sigma apart): the particles "
+                     f"support the {better} form; mu_bar_st = {_fmt(r.mu_bar.mean, r.mu_bar.err)} (verified "
+                     f"{r.mu_bar_theory_verified:.4f}, {r.sigmas['mu_bar_verified']:+.1f} sigma; printed "
+                     f"{r.mu_bar_theory_seed:.4f}, {r.sigmas['mu_bar_seed']:+.1f} sigma); methods (a) - (b): "
+                     f"{r.agreement['kappa_bar']:+.1f} sigma (kappa), {r.agreement['mu_bar']:+.1f} sigma (mu).")
+    return lines
 
 
 def _analyse_md(records, viscosity_records):
@@ -330,6 +453,16 @@ _SECTION_TEXT = {
         "eta0 from (2.32), jackknife errors over replicas, extrapolated linearly in (k l)^2 (and in (dx/l)^2, "
         "(dt/tau)^2 where the design varies them). Theory: first-Sonine eta_bar_st (4.2); for the elastic "
         "gas the Boltzmann value beyond first Sonine, 1.022."),
+    "DSMC heat": (
+        "## DSMC: heat conductivity kappa_bar and diffusive conductivity mu_bar\n\n"
+        "Temperature and density waves (delta T/T, delta n/n = +-0.2 cos kx, quiet starts) in the steady state of "
+        "the slab DSMC, analysed from 5 mean free times after the wave: (a) the heat and sound modes, the "
+        "fitted linearised Navier-Stokes matrix L(k) with the k = 0 gap z_T measured by uniform temperature "
+        "changes, kappa_bar = -(L33 + z_T)/((2/d) c_kappa k^2); (b) the constitutive relation (2.27), the "
+        "measured heat flux (kinetic + collisional transfer) against the measured gradients; combined with "
+        "their jackknife covariance; every design point extrapolated to k, dx, dt -> 0. Theory: first-Sonine "
+        "(4.3), (4.4) with the verified and with the printed nu_kappa (ap2.6); deviation in sigma from each. "
+        "Elastic disks: the converged Boltzmann kappa_bar = 1.0297 (Sonine series, deltagas.verify), mu_bar = 0."),
     "MD steady": (
         "## Event-driven MD: dilute steady state\n\n"
         "Exact event-driven dynamics of Delta-model hard disks at packing fraction 0.01 (the Boltzmann limit "
@@ -355,8 +488,10 @@ def _md_table(comps: list[Comparison]) -> str:
     return "\n".join(lines)
 
 
-def write_report(out: Path, campaign: str, comps: list[Comparison], figures: list[Path], info: dict) -> Path:
-    """Write ``report.md``: run information, a summary of every comparison, one section per measurement."""
+def write_report(out: Path, campaign: str, comps: list[Comparison], figures: list[Path], info: dict,
+                 notes: dict | None = None) -> Path:
+    """Write ``report.md``: run information, a summary of every comparison, one section per measurement
+    (``notes``: section -> paragraphs written after its table)."""
     by_section = defaultdict(list)
     for c in comps:
         by_section[c.section].append(c)
@@ -373,11 +508,13 @@ def write_report(out: Path, campaign: str, comps: list[Comparison], figures: lis
              "are one standard error. Deviation = measured / theory - 1.", ""]
     for section, rows in by_section.items():
         lines += [_SECTION_TEXT.get(section, f"## {section}"), "", _md_table(rows), ""]
+        for para in (notes or {}).get(section, ()):
+            lines += [para, ""]
         for f in figures:
             if f.suffix == ".png" and _figure_section(f.name) == section:
                 lines += [f"![{f.stem}](figures/{f.name})", ""]
     lines += ["## Files", "",
-              "`validation.json` (every comparison, the steady-state points, collapse and viscosity summaries), "
+              "`validation.json` (every comparison, the steady-state points, collapse, viscosity and heat summaries), "
               "`validation.csv` (the comparisons), `store/table.csv` (one row per job), `store/records/` (the "
               "job records with their series), `figures/` (PNG, PDF and the CSV of every plotted curve).", ""]
     return atomic_write_text(out / "report.md", "\n".join(lines))
@@ -390,6 +527,8 @@ def _figure_section(name: str) -> str:
         return "DSMC relax"
     if name.startswith("viscosity"):
         return "DSMC shear"
+    if name.startswith("conductivity"):
+        return "DSMC heat"
     return ""
 
 
@@ -419,7 +558,7 @@ def run_validation(out="results/validate", quick: bool = False, executor=None, *
     fig_dir = out / "figures"
     fig_dir.mkdir(parents=True, exist_ok=True)
     # longest jobs first, so that the pool ends with short ones
-    order = ("viscosity", "md_viscosity", "relax", "md_steady", "steady")
+    order = ("heat", "viscosity", "md_viscosity", "relax", "gap", "md_steady", "steady")
     jobs = [j for s in order for j in sections[s]]
     sweep = run_sweep(jobs, store, executor, max_workers=max_workers, retries=retries, progress=progress)
     recs = {s: _records(store, sections[s]) for s in sections}
@@ -428,7 +567,13 @@ def run_validation(out="results/validate", quick: bool = False, executor=None, *
     c_rel, collapses, f_rel = _analyse_relax(recs["relax"], fig_dir, formats)
     c_vis, visc_rows, visc_points, f_vis = _analyse_viscosity(recs["viscosity"], fig_dir, formats)
     c_md = _analyse_md(recs["md_steady"], recs["md_viscosity"])
-    comps = c_st + c_rel + c_vis + c_md
+    c_heat, heat_results = analyse_heat(recs["heat"], recs["gap"])
+    comps = c_st + c_rel + c_vis + c_heat + c_md
+    verdict = heat_verdict(heat_results)
+    if heat_results:
+        from ..dsmc.figures import conductivity_extrapolation_figure
+
+        files += conductivity_extrapolation_figure(heat_results, fig_dir, formats, name="conductivity_extrapolation")
     if points:
         for dim in sorted({p["dim"] for p in points}):
             pts = [p for p in points if p["dim"] == dim]
@@ -442,12 +587,13 @@ def run_validation(out="results/validate", quick: bool = False, executor=None, *
             "python": platform.python_version(), "wall_s": wall, "jobs": sweep.total, "jobs_run": sweep.ran,
             "jobs_reused": sweep.skipped, "store": str(store.root), "cpu_s": cpu, "failed": sweep.failures,
             "command": command}
-    report = write_report(out, name, comps, files, info)
+    report = write_report(out, name, comps, files, info, notes={"DSMC heat": verdict})
     rows = [c.as_dict() for c in comps]
     header = list(rows[0]) if rows else ["section"]
     files.append(write_csv(out / "validation.csv", header, [[r[k] for k in header] for r in rows]))
     files.append(write_json(out / "validation.json", run_record(
         command, {"campaign": name, "definition": CAMPAIGNS[name]}, comparisons=rows, steady_points=points,
-        collapse=collapses, viscosity=visc_rows, info=info)))
+        collapse=collapses, viscosity=visc_rows, heat=[_heat_summary(r) for r in heat_results], heat_verdict=verdict,
+        info=info)))
     return ValidationReport(name, str(out), str(report), rows, sweep.total, sweep.ran, sweep.skipped,
                             sweep.failures, wall, cpu, [str(f) for f in files])

@@ -27,7 +27,7 @@ figures                        dsmc_vs_theory, relax_collapse_figure
 from . import observables
 from .homogeneous import (CollapseResult, CoolingResult, RelaxResult, SteadyResult, Trajectory, collapse, cooling,
                           relax, relax_collapse, simulate, steady, temperature_relaxation_time)
-from .conductivity import (ConductivityResult, GapRun, HeatRun, conductivity, extrapolate_conductivity, gap_run,
+from .heat import (ConductivityResult, GapRun, HeatRun, conductivity, extrapolate_conductivity, gap_run,
                            heat_point)
 from .inhomogeneous import ShearWaveRun, ViscosityResult, extrapolate, shear_wave, viscosity
 from .slab import SlabDSMC, SlabSamples, Wave

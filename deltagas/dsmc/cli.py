@@ -4,7 +4,11 @@
     deltagas dsmc relax     --alpha A --t0-ratio R [R ...]                     homogeneous hydrodynamics
     deltagas dsmc cool      --alpha A                                          homogeneous cooling (Delta = 0)
     deltagas dsmc viscosity --alpha A [--k-l K ...] [--cell C ...] [--dt T ...] shear-wave viscosity
+    deltagas dsmc conductivity --alpha A [--k-l K ...] [--cell C ...] [--dt T ...]
+                                                                       kappa_bar, mu_bar (two methods)
     deltagas dsmc figure    [--from RESULTS.json] [--out-dir DIR]              the dsmc_vs_theory figure
+
+Every subcommand takes ``--dim 2`` or ``--dim 3``.
 
 Long runs show a progress bar (``--quiet`` hides it), write ``--checkpoint PATH`` periodically and on
 Ctrl-C, and continue with ``--resume`` to the same result as an uninterrupted run with the same seed.
@@ -157,7 +161,8 @@ def cmd_viscosity(args):
     _check_resume(args)
     delta = args.delta if args.delta is not None else (0.0 if args.alpha == 1.0 else 1.0)
     kw = _run_kw(args)
-    common = dict(per_cell=args.per_cell, u0=args.u0, replicas=args.replicas, delta=delta, kicks=args.kicks)
+    common = dict(per_cell=args.per_cell, u0=args.u0, replicas=args.replicas, delta=delta, kicks=args.kicks,
+                  dim=args.dim)
     if len(args.k_l) == len(args.cell) == len(args.dt) == 1:
         res = shear_wave(args.alpha, args.k_l[0], args.cell[0], args.dt[0], seed=args.seed, **common, **kw)
         _emit(args, "dsmc viscosity", res, res.parameters)
@@ -171,28 +176,50 @@ def cmd_viscosity(args):
                                         "seed": args.seed, **common})
 
 
+# ----------------------------------------------------------------------------------- conductivity
+def cmd_conductivity(args):
+    from .heat import conductivity
+
+    if args.checkpoint or args.resume:
+        raise ValueError("--checkpoint/--resume: a conductivity design is many runs; run it as a campaign "
+                         "(deltagas sweep with the dsmc.heat and dsmc.gap kinds, resumable job by job)")
+    delta = args.delta if args.delta is not None else (0.0 if args.alpha == 1.0 else 1.0)
+    gap = {k: v for k, v in (("n", args.gap_n), ("replicas", args.gap_replicas), ("kicks", args.gap_kicks)) if v}
+    res = conductivity(args.alpha, args.dim, args.k_l, args.cell, args.dt, replicas=args.replicas, kicks=args.kicks,
+                       amplitude=args.amplitude, seed=args.seed, delta=delta, per_cell=args.per_cell, gap=gap,
+                       quartic=args.quartic, progress=not args.quiet, threads=args.threads)
+    _emit(args, "dsmc conductivity", res, {"alpha": args.alpha, "dim": args.dim, "k_l": args.k_l, "cell": args.cell,
+                                           "dt": args.dt, "seed": args.seed, "replicas": args.replicas,
+                                           "kicks": args.kicks, "amplitude": args.amplitude})
+
+
 # ----------------------------------------------------------------------------------------- figure
 def cmd_figure(args):
     from .figures import dsmc_vs_theory
     from .homogeneous import steady
     from .inhomogeneous import shear_wave
 
+    from .._validation import check_dim
+
     formats = tuple(args.formats.split(","))
+    dim = check_dim(args.dim)
     if args.source:
         data = json.loads(Path(args.source).read_text())
         data = data.get("result", data)
         steady_pts = data["steady"]
         visc = [(v["alpha"], v["eta_bar"], v.get("label", "DSMC")) for v in data.get("viscosity", [])]
     else:
-        steady_pts = [steady(a, dim=2, n=args.n, replicas=args.replicas, seed=args.seed + i,
+        steady_pts = [steady(a, dim=dim, n=args.n, replicas=args.replicas, seed=args.seed + i,
                              progress=not args.quiet, threads=args.threads) for i, a in enumerate(args.alphas)]
         visc = []
         if args.viscosity:
             for i, a in enumerate(args.alphas):
                 r = shear_wave(a, args.k_l, replicas=args.viscosity_replicas, seed=args.seed + 100 + i,
-                               delta=0.0 if a == 1.0 else 1.0, progress=not args.quiet, threads=args.threads)
+                               delta=0.0 if a == 1.0 else 1.0, dim=dim, progress=not args.quiet,
+                               threads=args.threads)
                 visc.append((a, r.eta_bar, f"DSMC k l = {args.k_l:g} (not extrapolated)"))
-    files = dsmc_vs_theory(steady_pts, visc, args.out_dir, formats)
+    files = dsmc_vs_theory(steady_pts, visc, args.out_dir, formats, dim=dim,
+                           name="dsmc_vs_theory" if dim == 2 else f"dsmc_vs_theory_d{dim}")
     if args.json:
         print(json.dumps({"files": [str(f) for f in files]}, indent=2))
     else:
@@ -258,8 +285,30 @@ def register(subparsers):
     v.add_argument("--u0", type=float, default=None, help=f"wave amplitude / v0 (default {config.DSMC_SHEAR_U0})")
     v.add_argument("--replicas", type=int, default=None, help=f"replicas (default {config.DSMC_SHEAR_REPLICAS})")
     v.add_argument("--kicks", type=int, default=None, help=f"waves per replica (default {config.DSMC_SHEAR_KICKS})")
-    _common(v, dim=False)
+    _common(v)
     v.set_defaults(func=cmd_viscosity)
+
+    h = sub.add_parser("conductivity", help="kappa_bar and mu_bar from temperature and density waves: the "
+                                            "hydrodynamic modes and the constitutive relation, extrapolated")
+    h.add_argument("--alpha", type=float, required=True, help="restitution coefficient, 0 < alpha <= 1")
+    h.add_argument("--delta", type=float, default=None, help="the speed Delta (default 1; 0 for alpha = 1)")
+    h.add_argument("--k-l", type=float, nargs="+", default=list(config.DSMC_HEAT_KLS),
+                   help=f"k times the mean free path (default {' '.join(map(str, config.DSMC_HEAT_KLS))})")
+    h.add_argument("--cell", type=float, nargs="+", default=list(config.DSMC_HEAT_CELLS),
+                   help=f"cell widths, mean free paths (default {' '.join(map(str, config.DSMC_HEAT_CELLS))})")
+    h.add_argument("--dt", type=float, nargs="+", default=list(config.DSMC_HEAT_DTS),
+                   help=f"time steps, mean free times (default {' '.join(map(str, config.DSMC_HEAT_DTS))})")
+    h.add_argument("--per-cell", type=int, default=None, help=f"particles per cell (default {config.DSMC_SHEAR_PER_CELL})")
+    h.add_argument("--replicas", type=int, default=None, help=f"replicas, even (default {config.DSMC_HEAT_REPLICAS})")
+    h.add_argument("--kicks", type=int, default=None, help=f"waves per replica and kind (default {config.DSMC_HEAT_KICKS})")
+    h.add_argument("--amplitude", type=float, default=None,
+                   help=f"wave amplitude dT/T, dn/n (default {config.DSMC_HEAT_AMPLITUDE})")
+    h.add_argument("--gap-n", type=int, default=None, help=f"particles of the k = 0 runs (default {config.DSMC_GAP_N})")
+    h.add_argument("--gap-replicas", type=int, default=None, help="replicas of the k = 0 runs")
+    h.add_argument("--gap-kicks", type=int, default=None, help="waves per replica of the k = 0 runs")
+    h.add_argument("--quartic", action="store_true", help="add a (k l)^4 term to the k extrapolation (>= 4 k values)")
+    _common(h)
+    h.set_defaults(func=cmd_conductivity)
 
     f = sub.add_parser("figure", help="the dsmc_vs_theory figure (Delta*_st, a2,st, eta_bar_st against alpha)")
     f.add_argument("--from", dest="source", default=None,
@@ -272,6 +321,7 @@ def register(subparsers):
     f.add_argument("--viscosity", action="store_true", help="also run one shear wave per alpha")
     f.add_argument("--k-l", type=float, default=0.2, help="k l of those shear waves (default 0.2)")
     f.add_argument("--viscosity-replicas", type=int, default=None, help="replicas of those shear waves")
+    f.add_argument("--dim", type=int, default=2, help="dimension d of the computed points (2 or 3; default 2)")
     f.add_argument("--seed", type=int, default=0, help="random seed")
     f.add_argument("--threads", type=int, default=None, help="numba threads")
     f.add_argument("--quiet", action="store_true", help="no progress bars")

@@ -17,6 +17,10 @@ from ..steady import steady_state
 #: Shear viscosity of elastic hard disks from the Boltzmann equation beyond first Sonine, in units of (2.32)
 #: (the value quoted in issue 3, ~1.02); drawn for reference only.
 ELASTIC_ETA_BOLTZMANN_2D = 1.022
+#: Heat conductivity of elastic hard disks from the Boltzmann equation, converged Sonine series, in units of
+#: (2.33): 1.02972 (8 polynomials, :func:`deltagas.verify.sonine_series.elastic_sonine_series`; the same code
+#: gives the classical hard-sphere values 1.016 and 1.025 and eta = 1.02197 for disks).
+ELASTIC_KAPPA_BOLTZMANN_2D = 1.0297
 
 
 def _me(x):
@@ -206,4 +210,61 @@ def viscosity_extrapolation_figure(rows, out_dir="results/dsmc", formats=("png",
     out_dir = Path(out_dir)
     files = save_figure(fig, Path(out_dir) / name, formats)
     files.append(write_csv(out_dir / f"{name}.csv", ["alpha", "variable", "x", "eta_bar_shifted", "err"], csv_rows))
+    return files
+
+
+def conductivity_extrapolation_figure(results, out_dir="results/dsmc", formats=("png", "pdf"),
+                                      name="dsmc_conductivity_extrapolation"):
+    """kappa_bar and mu_bar of every heat design point against (k l)^2, (dx/l)^2 and (dt/tau)^2 -- methods (a)
+    (modes, open symbols) and (b) (flux, filled) -- shifted to the other variables' zero with the fitted
+    slopes of the combination, with the fitted lines, the extrapolated values (stars) and the first-Sonine
+    theory (dashed: verified, dotted: as printed).  One row of panels per quantity, one colour per (alpha, d).
+
+    ``results``: :class:`deltagas.dsmc.ConductivityResult` objects (or their ``as_dict()``).
+    """
+    plt = pyplot()
+    rows = [r.as_dict() if hasattr(r, "as_dict") else r for r in results]
+    arms = [(var, key, lab) for var, key, lab in (
+        ("k_l", "k_l^2", r"$(k\ell)^2$"), ("cell", "cell^2", r"$(\Delta x/\ell)^2$"),
+        ("dt", "dt^2", r"$(\Delta t/\tau)^2$")) if any(key in row["slopes"]["kappa_bar"] for row in rows)] or [
+        ("k_l", "k_l^2", r"$(k\ell)^2$")]
+    fig, axes = plt.subplots(2, len(arms), figsize=(4.6 * len(arms), 7.4), squeeze=False)
+    csv_rows = []
+    for i, row in enumerate(rows):
+        c = f"C{i}"
+        label = f"alpha = {row['alpha']:g}, d = {row['dim']}"
+        for j, q in enumerate(("kappa_bar", "mu_bar")):
+            for m, mk, fill in (("_modes", "o", "none"), ("_flux", "s", c)):
+                slopes = row["slopes"][q + m]
+                coef = {key: slopes.get(key, (0.0, 0.0))[0] for _, key, _ in arms}
+                v0, e0 = _me(row[q + m])
+                for ax, (var, key, _) in zip(axes[j], arms):
+                    runs = row["runs"]
+                    x = np.array([r[var] ** 2 for r in runs])
+                    y = np.array([_me(r[q + m])[0] - sum(coef[k2] * r[v2] ** 2 for v2, k2, _ in arms if k2 != key)
+                                  for r in runs])
+                    e = np.array([_me(r[q + m])[1] for r in runs])
+                    ax.errorbar(x, y, yerr=e, fmt=mk, color=c, mfc=fill, ms=4, capsize=2,
+                                label=f"{label}, {'modes' if m == '_modes' else 'flux'}")
+                    xs = np.linspace(0, 1.05 * x.max(), 50)
+                    ax.plot(xs, v0 + coef[key] * xs, "-" if m == "_flux" else "--", color=c, lw=0.9)
+                    ax.errorbar([0.0], [v0], yerr=[e0], fmt="*", color=c, mfc=fill, ms=10, capsize=3)
+                    for xi, yi, ei in zip(x, y, e):
+                        csv_rows.append([row["alpha"], row["dim"], q + m, key, float(xi), float(yi), float(ei)])
+                    csv_rows.append([row["alpha"], row["dim"], q + m, key + " intercept", 0.0, v0, e0])
+            for ax in axes[j]:
+                ax.axhline(row[f"{q}_theory_verified"], color=c, lw=0.8, ls="--")
+                ax.axhline(row[f"{q}_theory_seed"], color=c, lw=0.8, ls=":")
+    for j, q in enumerate((r"$\bar\kappa$", r"$\bar\mu$")):
+        for ax, (_, _, lab) in zip(axes[j], arms):
+            ax.set_xlabel(lab)
+        axes[j][0].set_ylabel(q + ", other variables shifted to 0")
+    axes[0][0].legend(frameon=False, fontsize=7)
+    fig.suptitle("Heat-mode DSMC: methods (a) modes (open) and (b) flux (filled), extrapolated (stars); "
+                 "theory: dashed verified, dotted as printed", fontsize=10)
+    fig.tight_layout()
+    out_dir = Path(out_dir)
+    files = save_figure(fig, Path(out_dir) / name, formats)
+    files.append(write_csv(out_dir / f"{name}.csv", ["alpha", "dim", "quantity", "variable", "x", "value_shifted",
+                                                      "err"], csv_rows))
     return files

@@ -289,6 +289,7 @@ class HeatRun(ResultMixin):
     complete: bool
     parameters: dict
     version: str = __version__
+    loo: dict = dataclasses.field(default_factory=dict)  # leave-one-replica-out values (for apply_gap)
 
     def table(self) -> str:
         th = self.theory
@@ -500,16 +501,11 @@ def heat_point(alpha, dim=2, k_l=0.2, cell=None, dt=None, *, delta=None, per_cel
     loo = np.array([estimates(np.delete(allr, r))[0] for r in range(replicas)])
     je = [jackknife(full[i], loo[:, i]) for i in range(full.size)]
     (L33, L31, L22, b, heat, srate, sfreq, kf, mf, bu, share, zs, zns, z1s) = je
-    unit = 2.0 / d * c_kappa * k_red**2
-    ka_loo = -(loo[:, 0] + z_T.mean) / unit
-    ka_full = -(full[0] + z_T.mean) / unit
-    ka = jackknife(ka_full, ka_loo)
-    ka = MeanErr(ka.mean, math.hypot(ka.err, z_T.err / unit), ka.n)
-    ma = jackknife(-full[1] / unit, -loo[:, 1] / unit)
     eta_unit = 2.0 * (d - 1) / d * c_eta * k_red**2
     eta_l = jackknife(-full[2] / eta_unit, -loo[:, 2] / eta_unit)
-    kappa = _combine(ka_full, ka_loo, full[7], loo[:, 7], extra_var_a=(z_T.err / unit) ** 2)
-    mu = _combine(-full[1] / unit, -loo[:, 1] / unit, full[8], loo[:, 8])
+    jk = {"L33": [full[0], *loo[:, 0]], "L31": [full[1], *loo[:, 1]], "kappa_bar_flux": [full[7], *loo[:, 7]],
+          "mu_bar_flux": [full[8], *loo[:, 8]]}
+    ka, ma, kappa, mu = _method_a(jk, z_T, k_red, d)
     # the averaged series and the fitted model, for figures
     A = _model_matrix(ref, k_red, *full[:4])
     series = {}
@@ -530,7 +526,33 @@ def heat_point(alpha, dim=2, k_l=0.2, cell=None, dt=None, *, delta=None, per_cel
                    mu_bar_flux=mf, burnett_u=bu, kinetic_fraction=share, z_T_source=zs, z_n_source=zns,
                    zeta1_source=z1s, kappa_bar=kappa, mu_bar=mu,
                    T=MeanErr(T_meas, float(np.std([F[w]["T0"][:, :, win].mean() for w in HEAT_WAVES])), 2),
-                   fit_rms=rms, fit_window=(float(t[win][0]), float(t[win][-1])), series=series, **common)
+                   fit_rms=rms, fit_window=(float(t[win][0]), float(t[win][-1])), series=series, loo=jk, **common)
+
+
+def _method_a(jk, z_T, k_red, d):
+    """kappa_bar_modes, mu_bar_modes and the combinations with method (b) from the jackknife values of L33,
+    L31 and the flux estimates (``jk[name]`` = [full sample, leave-one-out ...]) and the gap z_T."""
+    c_kappa, _ = _units(d)
+    unit = 2.0 / d * c_kappa * k_red**2
+    L33, L31 = np.asarray(jk["L33"], float), np.asarray(jk["L31"], float)
+    kb, mb = np.asarray(jk["kappa_bar_flux"], float), np.asarray(jk["mu_bar_flux"], float)
+    ka_all = -(L33 + z_T.mean) / unit
+    ma_all = -L31 / unit
+    ka = jackknife(ka_all[0], ka_all[1:])
+    ka = MeanErr(ka.mean, math.hypot(ka.err, z_T.err / unit), ka.n)
+    ma = jackknife(ma_all[0], ma_all[1:])
+    kappa = _combine(ka_all[0], ka_all[1:], kb[0], kb[1:], extra_var_a=(z_T.err / unit) ** 2)
+    mu = _combine(ma_all[0], ma_all[1:], mb[0], mb[1:])
+    return ka, ma, kappa, mu
+
+
+def apply_gap(run: HeatRun, z_T: MeanErr) -> HeatRun:
+    """The HeatRun with method (a) and the combinations recomputed for another gap z_T (e.g. a run made with
+    the theory's z_T, combined afterwards with a measured one: :func:`gap_run`)."""
+    if not run.loo:
+        raise ValueError("the run has no leave-one-out values (an incomplete run?)")
+    ka, ma, kappa, mu = _method_a(run.loo, z_T, run.k, run.dim)
+    return dataclasses.replace(run, z_T=z_T, kappa_bar_modes=ka, mu_bar_modes=ma, kappa_bar=kappa, mu_bar=mu)
 
 
 # ------------------------------------------------------------------------------- extrapolation

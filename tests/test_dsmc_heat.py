@@ -1,0 +1,170 @@
+"""kappa_bar and mu_bar from the slab DSMC: the inversion through the linearised matrix and the regressions on
+synthetic data, the k = 0 gap, short runs of both methods in d = 2 and 3, the extrapolation, the command line,
+and the converged Boltzmann values of the elastic gas."""
+
+import dataclasses
+import json
+import math
+
+import numpy as np
+import pytest
+
+from deltagas.dsmc import heat as C
+from deltagas.hydro.modes import longitudinal_matrix, reference_state
+from deltagas.stats import MeanErr
+
+
+def test_mode_fit_inverts_the_linearised_matrix(dim):
+    """Series made by exp(L t) from a known L (other D, M, nu_l, b than the theory's) give those back."""
+    ref = reference_state(0.8, dim)
+    k = 0.6
+    true = dataclasses.replace(ref, D=0.8 * ref.D, M=-0.02, nu_l=1.3 * ref.nu_l, b=1.1 * ref.b)
+    A = longitudinal_matrix(k, true)
+    t = np.linspace(0, 12, 40)
+    data = [C._propagate(A, t, c0) for c0 in (np.array([0, 0, 0.1]), np.array([0.1, 0.01j, 0]))]
+    guess = [-(ref.D * k * k + ref.z_T), -ref.M * k * k, -ref.nu_l * k * k, ref.b]
+    p, rms = C.fit_modes(ref, k, t, data, np.ones(3), guess)
+    want = [-(true.D * k * k + true.z_T), -true.M * k * k, -true.nu_l * k * k, true.b]
+    np.testing.assert_allclose(p, want, rtol=1e-7, atol=1e-9)
+    assert rms < 1e-8
+
+
+def test_flux_regression_and_the_jackknife_combination():
+    rng = np.random.default_rng(1)
+    T = rng.normal(size=50) + 1j * rng.normal(size=50)
+    n = rng.normal(size=50) + 1j * rng.normal(size=50)
+    u = rng.normal(size=50) + 1j * rng.normal(size=50)
+    y = 0.83 * T - 0.05 * n + 0.3 * (1j * 0.5 * u)
+    np.testing.assert_allclose(C._regress(y, [T, n, 1j * 0.5 * u]), [0.83, -0.05, 0.3], atol=1e-12)
+    # two perfectly correlated estimates with different noise: the combination is the less noisy one
+    a_loo = 1.0 + 0.2 * rng.normal(size=20)
+    b_loo = 1.0 + 0.5 * (a_loo - 1.0) + 0.01 * rng.normal(size=20)
+    c = C._combine(1.0, a_loo, 1.0, b_loo)
+    b_err = math.sqrt(19 / 20 * np.sum((b_loo - b_loo.mean()) ** 2))
+    assert c.err <= b_err * 1.0001
+
+
+def test_gap_run_relaxes_at_the_theory_rate_roughly():
+    g = C.gap_run(0.8, 2, 0.1, n=2500, replicas=8, kicks=3, amplitude=0.2, seed=2)
+    assert g.z_T.mean == pytest.approx(g.z_T_theory, rel=0.05) and g.z_T.err < 0.01
+    assert g.z_T_decay.mean == pytest.approx(g.z_T_source.mean, abs=4 * math.hypot(g.z_T_decay.err, g.z_T_source.err))
+    assert g.T.mean / g.T_ref == pytest.approx(1.0, abs=0.02)
+    with pytest.raises(ValueError, match="gap"):
+        C.gap_run(1.0)
+    with pytest.raises(ValueError, match="replicas"):
+        C.gap_run(0.8, replicas=5)
+
+
+def test_heat_point_both_methods_in_both_dimensions(dim):
+    """A short run at k l = 0.3: kappa_bar by both methods near the theory (20 %), mu_bar small, the heat
+    flux mostly kinetic at dx = l/4, the source's z_T near the gap, the sound damping's viscosity near 1."""
+    r = C.heat_point(0.8, dim, 0.3, replicas=16, kicks=3, seed=3)
+    th = r.theory
+    for q in ("kappa_bar_flux", "kappa_bar_modes", "kappa_bar"):
+        me = getattr(r, q)
+        assert me.err < 0.15 and abs(me.mean - th["kappa_bar_theory_verified"]) < 0.2 + 3 * me.err, (q, me)
+    assert abs(r.mu_bar_flux.mean) < 0.2 + 3 * r.mu_bar_flux.err
+    assert 0.95 < r.kinetic_fraction.mean < 1.05
+    assert r.z_T_source.mean == pytest.approx(th["z_T_theory"], rel=0.15)
+    assert abs(r.z_n_source.mean) < 0.03
+    assert 0.5 < r.eta_bar_longitudinal.mean < 1.5
+    assert r.heat_rate.mean > 0 and r.sound_frequency.mean > 0
+    json.dumps(r.as_dict())  # the series are JSON-ready
+    # a measured gap replaces the theory's: method (a) moves by delta z / ((2/d) c_kappa k^2), (b) does not
+    z = MeanErr(th["z_T_theory"] * 1.01, 0.001, 8)
+    r2 = C.apply_gap(r, z)
+    unit = 2.0 / dim * C._units(dim)[0] * r.k**2
+    assert r2.kappa_bar_modes.mean == pytest.approx(r.kappa_bar_modes.mean - 0.01 * th["z_T_theory"] / unit)
+    assert r2.kappa_bar_modes.err > r.kappa_bar_modes.err and r2.kappa_bar_flux == r.kappa_bar_flux
+
+
+def test_elastic_gas_has_no_mu_and_a_boltzmann_conductivity():
+    r = C.heat_point(1.0, 2, 0.3, replicas=16, kicks=3, seed=4)
+    assert r.z_T.mean == 0.0
+    assert abs(r.mu_bar_flux.mean) < 3 * r.mu_bar_flux.err + 0.02
+    assert abs(r.kappa_bar_flux.mean - 1.03) < 0.12 + 3 * r.kappa_bar_flux.err
+    assert abs(r.z_T_source.mean) < 0.01  # the elastic gas has no energy source
+
+
+def test_extrapolation_of_a_synthetic_design():
+    """Design points built on kappa(k, dx, dt) = 0.85 - 0.3 (k l)^2 + 0.1 dx^2 + 0.2 dt^2 (and mu likewise)
+    extrapolate to the intercepts; the gap's error is propagated into method (a)."""
+    proto = C.HeatRun.__dataclass_fields__
+    runs = []
+    for kl, dx, dt in C.star_design((0.15, 0.2, 0.3), (0.25, 0.5, 1.0), (0.1, 0.2, 0.4)):
+        val = 0.85 - 0.3 * kl**2 + 0.1 * dx**2 + 0.2 * dt**2
+        mu = -0.05 + 0.2 * kl**2
+        me = lambda v: MeanErr(v, 0.01, 16)  # noqa: E731
+        kw = {f: me(0.0) for f, fd in proto.items() if fd.type == "MeanErr"}
+        kw.update(kappa_bar_modes=me(val), kappa_bar_flux=me(val), kappa_bar=me(val), mu_bar_modes=me(mu),
+                  mu_bar_flux=me(mu), mu_bar=me(mu), z_T=MeanErr(0.25, 0.002, 16))
+        runs.append(C.HeatRun(alpha=0.8, delta=1.0, dim=2, k_l=kl, k=kl / 0.3536, cell=dx, dt=dt, per_cell=40,
+                              n_cells=100, n=4000, replicas=16, kicks=4, seed=0, amplitude=0.2, T_ref=1.0,
+                              fit_rms=1.0, fit_window=(5, 20), theory=C.theory(0.8, 2), t=np.zeros(1), series={},
+                              collisions=1, wall_s=1.0, complete=True, parameters={"cell_asked": dx}, **kw))
+    res = C.extrapolate_conductivity(runs)
+    assert res.kappa_bar_flux.mean == pytest.approx(0.85, abs=1e-9)
+    assert res.mu_bar.mean == pytest.approx(-0.05, abs=1e-9)
+    assert res.slopes["kappa_bar_flux"]["k_l^2"][0] == pytest.approx(-0.3, abs=1e-9)
+    assert res.kappa_bar_modes.err > res.kappa_bar_flux.err  # the gap's error
+    assert abs(res.agreement["kappa_bar"]) < 1e-6
+    assert res.sigmas["kappa_bar_verified"] == pytest.approx((0.85 - res.kappa_bar_theory_verified) / res.kappa_bar.err)
+    assert "verified" in res.table()
+
+
+def test_conductivity_command_line(capsys):
+    from deltagas.cli import main
+
+    rc = main(["dsmc", "conductivity", "--alpha", "0.8", "--dim", "3", "--k-l", "0.4", "--cell", "0.5", "--dt", "0.2",
+               "--replicas", "4", "--kicks", "1", "--gap-n", "1000", "--gap-replicas", "4", "--gap-kicks", "1",
+               "--quiet", "--json"])
+    d = json.loads(capsys.readouterr().out)
+    assert rc == 0 and d["dim"] == 3
+    for key in ("kappa_bar", "kappa_bar_modes", "kappa_bar_flux", "mu_bar", "mu_bar_modes", "mu_bar_flux"):
+        assert set(d[key]) >= {"mean", "err"}, key
+    for key in ("kappa_bar_theory_verified", "kappa_bar_theory_seed", "mu_bar_theory_verified", "mu_bar_theory_seed"):
+        assert isinstance(d[key], float), key
+    assert d["kappa_bar_theory_verified"] != d["kappa_bar_theory_seed"]
+
+
+@pytest.mark.parametrize("argv,name", [
+    (["conductivity", "--alpha", "0.8", "--dim", "4"], "dim"),
+    (["conductivity", "--alpha", "0.8", "--replicas", "5"], "replicas"),
+    (["conductivity", "--alpha", "0.8", "--checkpoint", "x.npz"], "checkpoint"),
+    (["conductivity", "--alpha", "0.8", "--amplitude", "0.6"], "amplitude"),
+    (["viscosity", "--alpha", "0.9", "--dim", "5"], "dim"),
+    (["figure", "--dim", "4"], "dim"),
+])
+def test_dsmc_commands_refuse_bad_input_naming_the_parameter(capsys, argv, name):
+    from deltagas.cli import main
+
+    rc = main(["dsmc", *argv, "--quiet"] if argv[0] != "figure" else ["dsmc", *argv])
+    err = capsys.readouterr().err
+    assert rc == 2 and name in err and len(err.strip().splitlines()) == 1
+
+
+def test_every_dsmc_subcommand_accepts_dim_3():
+    import argparse
+
+    from deltagas.dsmc.cli import register
+
+    parser = argparse.ArgumentParser()
+    register(parser.add_subparsers(dest="cmd"))
+    sub = next(a for a in parser._subparsers._group_actions[0].choices["dsmc"]._subparsers._group_actions)
+    for name, p in sub.choices.items():
+        args = p.parse_args(["--alpha", "0.8", "--dim", "3"] + (["--t0-ratio", "2"] if name == "relax" else [])
+                            if name != "figure" else ["--dim", "3"])
+        assert args.dim == 3, name
+
+
+def test_elastic_sonine_series_reproduces_the_hard_sphere_values():
+    from deltagas.verify.sonine_series import elastic_sonine_series
+
+    s3 = elastic_sonine_series(3, 4, n_radial=40, n_angle=24)
+    assert s3.eta_ratio[1] == pytest.approx(1 + 3 / 202, abs=1e-9)  # Chapman and Cowling, second approximation
+    assert s3.kappa_ratio[1] == pytest.approx(1 + 1 / 44, abs=1e-9)
+    assert s3.eta == pytest.approx(1.016, abs=2e-4) and s3.kappa == pytest.approx(1.025, abs=3e-4)
+    s2 = elastic_sonine_series(2, 5, n_radial=40, n_angle=24)
+    assert s2.eta == pytest.approx(1.022, abs=3e-4)
+    assert s2.kappa == pytest.approx(1.0297, abs=2e-4)
+    assert s2.kappa_ratio == sorted(s2.kappa_ratio)  # monotonic: the Galerkin values are variational
