@@ -1,12 +1,12 @@
 """The normal-solution machinery on singular ODEs whose normal solution is known exactly."""
 
-import math
 
 import numpy as np
 import pytest
 
-from deltagas.normal import SingularLinearODE, common_part, find_nodes, solve_normal, trajectory
-from deltagas.transport import a2_equation, hydrodynamic_a2
+from deltagas.theory.normal import SingularLinearODE, common_part, find_nodes, solve_normal, trajectory
+from deltagas.theory import hydrodynamic_a2
+from deltagas.theory.first_sonine import a2_equation
 
 from naive import a2_left_branch_radau
 

@@ -53,7 +53,7 @@ from .._results import ResultMixin
 from .._validation import check_alpha, check_dim, check_positive
 from .._version import __version__
 from ..stats import MeanErr
-from ..steady import steady_state
+from ..theory import steady_state
 from . import _kernels as K
 from .homogeneous import check_int
 from .inhomogeneous import _fit_decay, equilibration_time, fit_design, jackknife, kick_schedule, star_design
@@ -71,7 +71,7 @@ def _reference(alpha, dim):
 
 
 def _units(dim):
-    from ..hydro.closure import conductivity_unit, viscosity_unit
+    from ..theory import conductivity_unit, viscosity_unit
 
     return conductivity_unit(dim), viscosity_unit(dim)
 
@@ -236,7 +236,9 @@ class HeatRun(ResultMixin):
     ``kappa_bar_modes`` (with the gap ``z_T``, whose error is included) and ``mu_bar_modes``,
     ``eta_bar_longitudinal`` (L22 = -2 (d-1)/d c_eta eta_bar k^2: the viscosity the sound damping implies).
     Method (b), the constitutive relation: ``kappa_bar_flux``, ``mu_bar_flux``, ``burnett_u``,
-    ``kinetic_fraction`` (the kinetic part's share of kappa_bar_flux); the source regression
+    ``kinetic_fraction`` (the kinetic part's share of kappa_bar_flux), and the same regression on the
+    temperature waves and on the density waves alone (``kappa_bar_flux_temperature``, ``_density``: they agree
+    where the constitutive relation holds, whatever the mix of heat and sound modes); the source regression
     ``z_T_source``, ``z_n_source``, ``zeta1_source``.  ``kappa_bar`` / ``mu_bar``: the two methods combined
     (minimum variance, jackknife covariance).  ``fit_rms``: rms residual of the mode fit in units of the
     noise of the averaged series.  MeanErr: jackknife over the replicas.  ``k`` in 1/l, l = 1/(n sigma^(d-1));
@@ -277,6 +279,8 @@ class HeatRun(ResultMixin):
     zeta1_source: MeanErr
     kappa_bar: MeanErr
     mu_bar: MeanErr
+    kappa_bar_flux_temperature: MeanErr
+    kappa_bar_flux_density: MeanErr
     T: MeanErr
     T_ref: float
     fit_rms: float
@@ -302,6 +306,8 @@ class HeatRun(ResultMixin):
             f"eta_bar from the sound damping {self.eta_bar_longitudinal:.4f}",
             f"  flux:     kappa_bar {self.kappa_bar_flux:.4f}  mu_bar {self.mu_bar_flux:.4f}  Burnett u-term "
             f"{self.burnett_u:.3f}  kinetic share {self.kinetic_fraction.mean:.4f}",
+            f"            temperature waves alone: kappa_bar {self.kappa_bar_flux_temperature:.4f}, density waves "
+            f"alone: {self.kappa_bar_flux_density:.4f}",
             f"  source:   z_T {self.z_T_source:.5f}  z_n {self.z_n_source:.5f}  zeta1 {self.zeta1_source:.4f}",
             f"  combined: kappa_bar {self.kappa_bar:.4f}  mu_bar {self.mu_bar:.4f}   first Sonine, verified "
             f"{th['kappa_bar_theory_verified']:.4f} / {th['mu_bar_theory_verified']:.4f}, printed "
@@ -493,14 +499,16 @@ def heat_point(alpha, dim=2, k_l=0.2, cell=None, dt=None, *, delta=None, per_cel
         fl = _regress((cat("q_kin") + cat("q_col")) / ck, regs)
         kin = _regress(cat("q_kin") / ck, regs)
         src = _regress(cat("source") / (-0.5 * d), regs)
+        single = [_regress((avg[w]["q_kin"] + avg[w]["q_col"]) / ck,
+                           [avg[w]["T"], avg[w]["n"], 1j * k_red * avg[w]["u"]])[0] for w in HEAT_WAVES]
         return np.array([*p, -heat.real, -snd.real, abs(snd.imag), fl[0], fl[1], fl[2], kin[0] / fl[0],
-                         src[0], src[1], src[2]]), rms
+                         src[0], src[1], src[2], *single]), rms
 
     allr = np.arange(replicas)
     full, rms = estimates(allr)
     loo = np.array([estimates(np.delete(allr, r))[0] for r in range(replicas)])
     je = [jackknife(full[i], loo[:, i]) for i in range(full.size)]
-    (L33, L31, L22, b, heat, srate, sfreq, kf, mf, bu, share, zs, zns, z1s) = je
+    (L33, L31, L22, b, heat, srate, sfreq, kf, mf, bu, share, zs, zns, z1s, kf_T, kf_n) = je
     eta_unit = 2.0 * (d - 1) / d * c_eta * k_red**2
     eta_l = jackknife(-full[2] / eta_unit, -loo[:, 2] / eta_unit)
     jk = {"L33": [full[0], *loo[:, 0]], "L31": [full[1], *loo[:, 1]], "kappa_bar_flux": [full[7], *loo[:, 7]],
@@ -524,8 +532,8 @@ def heat_point(alpha, dim=2, k_l=0.2, cell=None, dt=None, *, delta=None, per_cel
     return HeatRun(L33=L33, L31=L31, L22=L22, b=b, heat_rate=heat, sound_rate=srate, sound_frequency=sfreq,
                    kappa_bar_modes=ka, mu_bar_modes=ma, eta_bar_longitudinal=eta_l, kappa_bar_flux=kf,
                    mu_bar_flux=mf, burnett_u=bu, kinetic_fraction=share, z_T_source=zs, z_n_source=zns,
-                   zeta1_source=z1s, kappa_bar=kappa, mu_bar=mu,
-                   T=MeanErr(T_meas, float(np.std([F[w]["T0"][:, :, win].mean() for w in HEAT_WAVES])), 2),
+                   zeta1_source=z1s, kappa_bar=kappa, mu_bar=mu, kappa_bar_flux_temperature=kf_T,
+                   kappa_bar_flux_density=kf_n, T=MeanErr(T_meas, float(np.std([F[w]["T0"][:, :, win].mean() for w in HEAT_WAVES])), 2),
                    fit_rms=rms, fit_window=(float(t[win][0]), float(t[win][-1])), series=series, loo=jk, **common)
 
 
@@ -575,6 +583,8 @@ class ConductivityResult(ResultMixin):
     theory) / err for each; ``slopes`` and ``chi2`` of every fit; ``agreement``: (a) - (b) in units of the
     combined error of the difference (from the design points' jackknife covariance); ``burnett``: the
     finite-k behaviour of the heat mode (z_T,source(k) = z_T0 + c k^2 against the gap; b(k); beta_u);
+    ``wave_split``: method (b) on the temperature and on the density waves alone, extrapolated likewise (the
+    constitutive relation is one relation only where they agree);
     ``gaps``: the k = 0 runs; ``runs``: the design points.
     """
 
@@ -597,6 +607,7 @@ class ConductivityResult(ResultMixin):
     chi2: dict
     agreement: dict
     burnett: dict
+    wave_split: dict
     gaps: list
     runs: list
     wall_s: float
@@ -623,6 +634,11 @@ class ConductivityResult(ResultMixin):
             lines.append(f"  heat mode at finite k: z_T,source(k) = {bn['z_T_source_0']:.4f} + ({bn['z_T_source_k2']:+.4f}) "
                          f"k^2 (gap {self.z_T.mean:.4f}); b(k) = {bn['b_0']:.4f} + ({bn['b_k2']:+.4f}) k^2; "
                          f"beta_u = {bn['beta_u']:.3f}")
+        ws = self.wave_split
+        if ws.get("temperature") and ws.get("density"):
+            kt, kn = ws["temperature"]["kappa_bar"], ws["density"]["kappa_bar"]
+            lines.append(f"  flux method on one wave kind alone: temperature waves {kt['mean']:.4f} +- {kt['err']:.4f}, "
+                         f"density waves {kn['mean']:.4f} +- {kn['err']:.4f}")
         lines.append("  design points:")
         for r in self.runs:
             lines.append(f"    k l={r.k_l:<5g} dx={r.cell:<6.4g} dt={r.dt:<5g} kappa_bar modes {r.kappa_bar_modes:.4f} "
@@ -685,11 +701,19 @@ def extrapolate_conductivity(runs, gaps=(), quartic=False) -> ConductivityResult
         agree[q + "_difference"] = diff.as_dict()
     # the heat mode at finite k: the k arm at the base cell and dt
     burnett = _burnett(runs)
+    split = {}
+    for w in HEAT_WAVES:
+        try:
+            me, sl, c2 = fit_design(_points(runs, f"kappa_bar_flux_{w}", 0.0, d), quartic)
+            split[w] = {"kappa_bar": me.as_dict(), "slopes": sl, "chi2": c2}
+        except (ValueError, AttributeError):
+            split[w] = None
     z = MeanErr(r0.z_T.mean, z_err, r0.z_T.n)
     return ConductivityResult(alpha=r0.alpha, delta=r0.delta, dim=d, **out,
                               **{k: th[k] for k in ("kappa_bar_theory_verified", "kappa_bar_theory_seed",
                                                     "mu_bar_theory_verified", "mu_bar_theory_seed")},
                               z_T=z, sigmas=sig, slopes=slopes, chi2=chi2, agreement=agree, burnett=burnett,
+                              wave_split=split,
                               gaps=list(gaps), runs=runs,
                               wall_s=float(sum(r.wall_s for r in runs) + sum(g.wall_s for g in gaps)))
 

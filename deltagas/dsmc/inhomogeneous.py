@@ -32,9 +32,9 @@ from .. import config
 from .._results import ResultMixin
 from .._validation import check_alpha, check_delta, check_positive
 from .._version import __version__
-from ..frequencies import eta0 as eta0_elastic
+from ..theory import eta0 as eta0_elastic
 from ..stats import MeanErr
-from ..steady import steady_state
+from ..theory import steady_state
 from . import _kernels as K
 from .homogeneous import check_int, temperature_relaxation_time
 from .slab import KERNEL_VERSION, SlabDSMC, Wave

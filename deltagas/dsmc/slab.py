@@ -42,7 +42,7 @@ import numpy as np
 from .. import config
 from .._validation import check_alpha, check_delta, check_dim, check_positive
 from ..runner import run_arrays
-from ..steady import steady_state
+from ..theory import steady_state
 from . import _kernels as K
 from .homogeneous import check_int, check_memory, check_seed, set_threads
 from .observables import beta, frequency_constant, mean_free_path
