@@ -30,7 +30,7 @@ def main(argv=None):
     p.add_argument("--points", nargs="+", default=["0.8,2"], help="alpha,d pairs")
     p.add_argument("--design", choices=("star", "quick"), default="star")
     p.add_argument("--replicas", type=int, default=64)
-    p.add_argument("--kicks", type=int, default=16)
+    p.add_argument("--kicks", type=int, default=12)
     p.add_argument("--gap-n", type=int, default=10_000)
     p.add_argument("--gap-replicas", type=int, default=32)
     p.add_argument("--gap-kicks", type=int, default=8)

@@ -91,6 +91,8 @@ TINY = {
     "viscosity": {"points": {1.0: ((0.5, 0.5, 0.2), (0.7, 0.5, 0.2))}, "replicas": 4, "seed": 21},
     "md_steady": {"alphas": (0.9,), "phi": 0.01, "n": 100, "seeds": (1,)},
     "md_viscosity": None,
+    "heat": {"points": {(0.8, 2): ((0.3, 0.5, 0.2), (0.4, 0.5, 0.2)), (1.0, 2): ((0.4, 0.5, 0.2),)}, "replicas": 4,
+             "kicks": 1, "gap": {"n": 1000, "replicas": 4, "kicks": 1}, "seed": 31},
 }
 
 
@@ -98,13 +100,15 @@ def test_validate_tiny_campaign_report_and_resume(tmp_path, monkeypatch):
     monkeypatch.setitem(V.CAMPAIGNS, "tiny", TINY)
     out = tmp_path / "v"
     rep = V.run_validation(out, campaign="tiny", max_workers=2, progress=False, formats=("png",))
-    n_jobs = 8 + 3 + 2 + 1
+    n_jobs = 8 + 3 + 2 + 1 + 3 + 1
     assert rep.jobs == n_jobs and rep.jobs_run == n_jobs and not rep.failed
     text = (out / "report.md").read_text()
-    for heading in ("homogeneous steady state", "homogeneous hydrodynamics", "shear viscosity", "dilute steady"):
+    for heading in ("homogeneous steady state", "homogeneous hydrodynamics", "shear viscosity", "dilute steady",
+                    "heat conductivity"):
         assert heading in text
+    assert "the particles support the" in text  # the verdict on the formula sets of kappa_bar_st
     for fig in ("dsmc_vs_theory.png", "dsmc_vs_theory_d3.png", "relax_collapse_alpha0.9.png",
-                "viscosity_extrapolation.png"):
+                "viscosity_extrapolation.png", "conductivity_extrapolation.png"):
         assert (out / "figures" / fig).exists() and f"figures/{fig}" in text
     data = json.loads((out / "validation.json").read_text())
     comps = {(c["section"], c["quantity"], c["alpha"]): c for c in data["comparisons"] if c["dim"] == 2}
@@ -116,6 +120,11 @@ def test_validate_tiny_campaign_report_and_resume(tmp_path, monkeypatch):
     assert ("DSMC relax", "collapse chi2/dof", 0.9) in comps
     assert ("DSMC shear", "eta_bar (elastic)", 1.0) in comps
     assert ("MD steady", "Delta*_st", 0.9) in comps
+    heat = [c for c in data["comparisons"] if c["section"] == "DSMC heat" and c["alpha"] == 0.8]
+    refs = {c["reference"] for c in heat if c["quantity"] == "kappa_bar_st combined"}
+    assert refs == {"(4.3) verified", "(4.3) as printed"}
+    assert ("DSMC heat", "kappa_bar (elastic)", 1.0) in comps and ("DSMC heat", "mu_bar (elastic)", 1.0) in comps
+    assert data["heat"] and data["heat_verdict"]
     # the seeds were combined by inverse variance, the error scaled up if they disagree
     seeds = [dsmc.SteadyResult.from_dict(r["results"]).delta_star for r in Store(out / "store").all_records()
              if r["job"]["kind"] == "dsmc.steady" and r["job"]["params"]["alpha"] == 0.9

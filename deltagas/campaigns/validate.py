@@ -76,7 +76,7 @@ CAMPAIGNS: dict[str, dict] = {
                          "seeds": (1,)},
         "viscosity_d3": {"points": {0.8: ((0.2, 0.25, 0.1), (0.3, 0.25, 0.1))}, "replicas": 256, "seed": 23},
         "heat": {"points": {(a, 2): HEAT_STAR for a in (0.7, 0.8, 0.9, 1.0)} | {(0.8, 3): HEAT_STAR},
-                 "replicas": 64, "kicks": 16, "gap": {"n": 10_000, "replicas": 32, "kicks": 8}, "seed": 31},
+                 "replicas": 64, "kicks": 12, "gap": {"n": 10_000, "replicas": 32, "kicks": 8}, "seed": 31},
     },
 }
 

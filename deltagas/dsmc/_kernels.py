@@ -511,6 +511,7 @@ def homogeneous_chunk(v, seed, step0, n_steps, replica0, alpha, delta, mass, pai
 #   post-collision:  1, v_a (a < d), e = |v|^2/2, v_x v_a (a < d), e v_x        (2d + 3)
 #   pre-collision (at the same positions, velocities before the step's collisions):  v_x v_a, e v_x  (d + 1)
 #   collisions of the sample period: momentum transfer (d), energy transfer, energy source  (d + 2)
+#   post-collision: e^2 (the fourth moment: the local a2)  (1)
 # (see :func:`transfer`; the time integrals over the period, not rates).
 SLAB_TIME, SLAB_NCOLL, SLAB_NCAND, SLAB_SUM_GN, SLAB_SUM_GN2, SLAB_NRAISE, SLAB_SUM_V4 = 0, 1, 2, 3, 4, 5, 6
 SLAB_NSCALAR = 7
@@ -520,7 +521,7 @@ def slab_layout(dim: int) -> dict:
     """Offsets (in complex quantities) of the per-mode block of a slab record, and its length."""
     d = dim
     lay = {"n": 0, "p": 1, "e": d + 1, "fp": d + 2, "fe": 2 * d + 2, "pre_fp": 2 * d + 3, "pre_fe": 3 * d + 3,
-           "tp": 3 * d + 4, "te": 4 * d + 4, "src": 4 * d + 5, "per_mode": 4 * d + 6}
+           "tp": 3 * d + 4, "te": 4 * d + 4, "src": 4 * d + 5, "e2": 4 * d + 6, "per_mode": 4 * d + 7}
     return lay
 
 
@@ -583,7 +584,7 @@ def _probe(vr, cs, sn, out, n_modes, pre):
     post-collision quantities, or (``pre``) the fluxes before the collisions.  Modes m >= 2 by powers of the
     mode-1 phase."""
     N, d = vr.shape
-    per = 4 * d + 6
+    per = 4 * d + 7
     base0 = SLAB_NSCALAR
     q_pre = 2 * d + 3
     v4 = 0.0
@@ -626,6 +627,9 @@ def _probe(vr, cs, sn, out, n_modes, pre):
                 w = e * vx
                 out[o + 2 * d] += w * pr
                 out[o + 2 * d + 1] += w * pim
+                w = e * e
+                out[b + 2 * (4 * d + 6)] += w * pr
+                out[b + 2 * (4 * d + 6) + 1] += w * pim
     if not pre:
         out[SLAB_SUM_V4] = v4
 
@@ -715,7 +719,7 @@ def slab_chunk(x, v, xb, vb, seed, step0, n_steps, sample_every, replica0, alpha
                 acc_sample[a] += acc[a]
             if sampling:
                 _probe(vr, cs, sn, out, n_modes, False)
-                per = 4 * d + 6
+                per = 4 * d + 7
                 for m in range(n_modes + 1):
                     o = SLAB_NSCALAR + 2 * (per * m + 3 * d + 4)
                     for q in range(nt):

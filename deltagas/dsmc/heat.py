@@ -294,6 +294,12 @@ class HeatRun(ResultMixin):
     parameters: dict
     version: str = __version__
     loo: dict = dataclasses.field(default_factory=dict)  # leave-one-replica-out values (for apply_gap)
+    # method (b) with the local fourth cumulant delta a2 as a fourth regressor (a test for a slow scalar
+    # kinetic mode): both waves, and each alone; ``a2_coefficient``: its coefficient (both waves)
+    kappa_bar_flux_a2: MeanErr = dataclasses.field(default_factory=lambda: MeanErr(math.nan, math.nan, 0))
+    kappa_bar_flux_a2_temperature: MeanErr = dataclasses.field(default_factory=lambda: MeanErr(math.nan, math.nan, 0))
+    kappa_bar_flux_a2_density: MeanErr = dataclasses.field(default_factory=lambda: MeanErr(math.nan, math.nan, 0))
+    a2_coefficient: MeanErr = dataclasses.field(default_factory=lambda: MeanErr(math.nan, math.nan, 0))
 
     def table(self) -> str:
         th = self.theory
@@ -471,7 +477,8 @@ def heat_point(alpha, dim=2, k_l=0.2, cell=None, dt=None, *, delta=None, per_cel
     F = {}
     for name in HEAT_WAVES:
         fs = [s.fields(1) for s in segs[name][:done]]
-        F[name] = {q: np.stack([f[q] for f in fs], axis=1) * sign for q in ("n", "T", "q_kin", "q_col", "source")}
+        F[name] = {q: np.stack([f[q] for f in fs], axis=1) * sign
+                   for q in ("n", "T", "q_kin", "q_col", "source", "a2")}
         F[name]["u"] = np.stack([f["u"][0] for f in fs], axis=1) * sign
         F[name]["T0"] = np.stack([f["T0"] for f in fs], axis=1)
     T_meas = float(np.mean([F[w]["T0"][:, :, win].mean() for w in HEAT_WAVES]))
@@ -484,8 +491,8 @@ def heat_point(alpha, dim=2, k_l=0.2, cell=None, dt=None, *, delta=None, per_cel
     ck = -1j * k_red * c_kappa
 
     def estimates(sel):
-        avg = {w: {q: F[w][q][sel][:, :, win].mean(axis=(0, 1)) for q in ("n", "u", "T", "q_kin", "q_col", "source")}
-               for w in HEAT_WAVES}
+        avg = {w: {q: F[w][q][sel][:, :, win].mean(axis=(0, 1))
+                   for q in ("n", "u", "T", "q_kin", "q_col", "source", "a2")} for w in HEAT_WAVES}
         # (a) the modes
         data = [np.stack([avg[w]["n"], avg[w]["u"], avg[w]["T"]], axis=1) for w in HEAT_WAVES]
         p, rms = fit_modes(ref, k_red, tw, data, scale, guess)
@@ -501,14 +508,17 @@ def heat_point(alpha, dim=2, k_l=0.2, cell=None, dt=None, *, delta=None, per_cel
         src = _regress(cat("source") / (-0.5 * d), regs)
         single = [_regress((avg[w]["q_kin"] + avg[w]["q_col"]) / ck,
                            [avg[w]["T"], avg[w]["n"], 1j * k_red * avg[w]["u"]])[0] for w in HEAT_WAVES]
+        fl4 = _regress((cat("q_kin") + cat("q_col")) / ck, regs + [cat("a2")])
+        single4 = [_regress((avg[w]["q_kin"] + avg[w]["q_col"]) / ck,
+                            [avg[w]["T"], avg[w]["n"], 1j * k_red * avg[w]["u"], avg[w]["a2"]])[0] for w in HEAT_WAVES]
         return np.array([*p, -heat.real, -snd.real, abs(snd.imag), fl[0], fl[1], fl[2], kin[0] / fl[0],
-                         src[0], src[1], src[2], *single]), rms
+                         src[0], src[1], src[2], *single, fl4[0], *single4, fl4[3]]), rms
 
     allr = np.arange(replicas)
     full, rms = estimates(allr)
     loo = np.array([estimates(np.delete(allr, r))[0] for r in range(replicas)])
     je = [jackknife(full[i], loo[:, i]) for i in range(full.size)]
-    (L33, L31, L22, b, heat, srate, sfreq, kf, mf, bu, share, zs, zns, z1s, kf_T, kf_n) = je
+    (L33, L31, L22, b, heat, srate, sfreq, kf, mf, bu, share, zs, zns, z1s, kf_T, kf_n, k4, k4_T, k4_n, ca2) = je
     eta_unit = 2.0 * (d - 1) / d * c_eta * k_red**2
     eta_l = jackknife(-full[2] / eta_unit, -loo[:, 2] / eta_unit)
     jk = {"L33": [full[0], *loo[:, 0]], "L31": [full[1], *loo[:, 1]], "kappa_bar_flux": [full[7], *loo[:, 7]],
@@ -533,7 +543,8 @@ def heat_point(alpha, dim=2, k_l=0.2, cell=None, dt=None, *, delta=None, per_cel
                    kappa_bar_modes=ka, mu_bar_modes=ma, eta_bar_longitudinal=eta_l, kappa_bar_flux=kf,
                    mu_bar_flux=mf, burnett_u=bu, kinetic_fraction=share, z_T_source=zs, z_n_source=zns,
                    zeta1_source=z1s, kappa_bar=kappa, mu_bar=mu, kappa_bar_flux_temperature=kf_T,
-                   kappa_bar_flux_density=kf_n, T=MeanErr(T_meas, float(np.std([F[w]["T0"][:, :, win].mean() for w in HEAT_WAVES])), 2),
+                   kappa_bar_flux_density=kf_n, kappa_bar_flux_a2=k4, kappa_bar_flux_a2_temperature=k4_T,
+                   kappa_bar_flux_a2_density=k4_n, a2_coefficient=ca2, T=MeanErr(T_meas, float(np.std([F[w]["T0"][:, :, win].mean() for w in HEAT_WAVES])), 2),
                    fit_rms=rms, fit_window=(float(t[win][0]), float(t[win][-1])), series=series, loo=jk, **common)
 
 

@@ -47,12 +47,12 @@ from . import _kernels as K
 from .homogeneous import check_int, check_memory, check_seed, set_threads
 from .observables import beta, frequency_constant, mean_free_path
 
-KERNEL_VERSION = "slab-1"
+KERNEL_VERSION = "slab-2"
 #: Wave kinds of :meth:`SlabDSMC.perturb`.
 WAVE_KINDS = ("density", "temperature", "longitudinal", "transverse")
 #: Names of the complex per-mode sums of a slab record, in order (``v``, ``fp``, ``pre_fp``, ``tp``:
 #: d components).
-_SUMS = ("n", "p", "e", "fp", "fe", "pre_fp", "pre_fe", "tp", "te", "src")
+_SUMS = ("n", "p", "e", "fp", "fe", "pre_fp", "pre_fe", "tp", "te", "src", "e2")
 
 
 def _check_steady_pair(alpha, delta):
@@ -265,6 +265,7 @@ class SlabSamples:
           (the period's transfer centred on the sample: the mean of the two periods around it);
         * ``P_kin`` (d, ...), ``P_col`` (d, ...): the stress P_xa / (n T), kinetic (2.20) and transfer;
         * ``source``: the energy source (collisions) per unit time, -(d/2) n T zeta, over n T v0 / l_n;
+        * ``a2``: delta a2, the local fourth cumulant (ap1.11) (from the fourth moment, to first order);
         * ``k``: the mode's wave number in 1/l_n; ``t`` (S,) in 1/(n sigma^(d-1) v0(T_ref)) units; ``T0`` (R, S).
 
         The last sample's transfer is that of its own period (no later one to centre it with).
@@ -321,9 +322,13 @@ class SlabSamples:
         src = centred(F("src", m)) / period  # energy per unit mass and time, summed over particles
         nu = self.density * self.sigma ** (d - 1) * w0
         source = src / (n * T0 / self.mass * nu)
+        # n <|V|^4>/4 = d (d+2)/4 n (T/m)^2 (1 + a2): its linear part at mode m
+        tm = T0 / self.mass
+        a2_0 = 4.0 * F("e2", 0).real / (d * (d + 2) * n * tm**2) - 1.0
+        ca2 = 4.0 * F("e2", m) / (d * (d + 2) * n * tm**2) - (1.0 + a2_0) * (cn + 2.0 * cT)
         t_red = self.t / frequency_constant(d)  # tau = 1/(c_d n sigma^(d-1) v0(T_ref)) -> 1/(n sigma^(d-1) v0)
         return {"n": cn, "u": cu, "T": cT, "q_kin": q_kin, "q_col": q_col, "P_kin": P_kin, "P_col": P_col,
-                "source": source, "k": k_red, "t": t_red, "T0": T0, "length": length}
+                "source": source, "a2": ca2, "k": k_red, "t": t_red, "T0": T0, "length": length}
 
 
 # ------------------------------------------------------------------------------------- solver
