@@ -194,8 +194,9 @@ def test_a_100000_particle_run_with_100_frames(tmp_path):
             assert np.array_equal(f.particles.position[:, :2], p - 0.5 * f.log["deltagas/box"])
             assert np.array_equal(f.particles.velocity[:, :2], v) and np.array_equal(f.particles.image[:, :2], im)
         rdf = freud.density.RDF(bins=50, r_max=5.0)
+        # 50 bins of 0.1 sigma: the first ten lie inside the contact distance
         rdf.compute(system=t[-1])
-        assert rdf.rdf[:19].max() == 0 and 0.9 < rdf.rdf[-10:].mean() < 1.1
+        assert rdf.rdf[:10].max() == 0 and 0.9 < rdf.rdf[-10:].mean() < 1.1
     t0 = time.perf_counter()
     out = subprocess.run([sys.executable, "-m", "deltagas", "show", str(path), "--out", str(tmp_path / "big.png")],
                          cwd=tmp_path, env=dict(os.environ, PYTHONPATH=str(ROOT)), capture_output=True, text=True)
