@@ -2,7 +2,7 @@
 each as the ratio of a run with it to the same run without it (measured in this script, one after the other),
 and the time of ``deltagas show`` on the trajectory (the whole command, start-up included).
 
-    python benchmarks/particles_overhead.py [--n 100000] [--frames 100] [--out DIR]
+    python benchmarks/particles_overhead.py [--n 100000] [--frames 100] [--dsmc-n 100000] [--out DIR]
 
 Run it under the CPU lock of a shared machine (``flock /tmp/deltagas-cpu.lock python ...``): the ratios are
 only meaningful when both runs of a pair see the same machine.  Prints one table and writes
@@ -37,6 +37,7 @@ def main(argv=None):
     ap.add_argument("--n", type=int, default=100_000)
     ap.add_argument("--frames", type=int, default=100)
     ap.add_argument("--phi", type=float, default=0.25)
+    ap.add_argument("--dsmc-n", type=int, default=100_000, help="particles per replica of the DSMC histogram runs")
     ap.add_argument("--out", default="results/benchmarks")
     args = ap.parse_args(argv)
     from deltagas.dsmc import steady
@@ -70,7 +71,7 @@ def main(argv=None):
                                              "s_per_sample": (t - base) / 400}
     # DSMC velocity histogram every 0.5 mean free times
     for dim in (2, 3):
-        kw = dict(n=100_000, replicas=2, seed=1, threads=1)
+        kw = dict(n=args.dsmc_n, replicas=2, seed=1, threads=1)
         t0 = time.perf_counter()
         steady(0.8, dim, **kw)
         base = time.perf_counter() - t0
@@ -88,6 +89,7 @@ def main(argv=None):
         else:
             print(f"{k:<34} {'':>11} {r['wall_s']:>9.2f} {'':>6}  deltagas show, whole command (rc {r['rc']})")
     (out / "particles_overhead.json").write_text(json.dumps({"n": args.n, "frames": args.frames, "phi": args.phi,
+                                                             "dsmc_n": args.dsmc_n,
                                                              "rows": rows}, indent=2) + "\n")
 
 

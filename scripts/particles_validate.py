@@ -1,6 +1,6 @@
 """Long checks of deltagas.particles; numbers quoted in docs/particles.md.
 
-    python scripts/particles_validate.py chi          [--out results/particles]  chi_contact from g(r) beside chi
+    python scripts/particles_validate.py chi [--alpha A] [--out results/particles]  chi_contact from g(r) beside chi
                                                       from the collision frequency and the virial, and the EOS
     python scripts/particles_validate.py contact                                 the contact extrapolation: window
                                                       and degree against chi from the collision frequency
@@ -34,6 +34,8 @@ def chi(args):
     from deltagas.particles.structure import StructureObserver
 
     for alpha, dim, phi in CHI_POINTS:
+        if args.alpha is not None and alpha != args.alpha:
+            continue
         path = Path(args.out) / "chi" / f"a{alpha:g}_d{dim}_phi{phi:g}.json"
         if path.exists():
             continue
@@ -147,6 +149,7 @@ def main():
     ap.add_argument("--n", type=int, default=2000)
     ap.add_argument("--samples", type=int, default=4000)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--alpha", type=float, default=None, help="chi: only the points of this alpha (default all)")
     args = ap.parse_args()
     {"chi": chi, "contact": contact, "distribution": distribution, "report": report}[args.what](args)
 

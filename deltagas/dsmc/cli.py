@@ -4,6 +4,7 @@
     deltagas dsmc relax     --alpha A --t0-ratio R [R ...]                     homogeneous hydrodynamics
     deltagas dsmc cool      --alpha A                                          homogeneous cooling (Delta = 0)
     deltagas dsmc viscosity --alpha A [--k-l K ...] [--cell C ...] [--dt T ...] shear-wave viscosity
+                            [--trajectory FILE.gsd [--trajectory-every T]]   (GSD frames of one replica)
     deltagas dsmc conductivity --alpha A [--k-l K ...] [--cell C ...] [--dt T ...]  kappa_bar, mu_bar
     deltagas dsmc figure    [--from RESULTS.json] [--out-dir DIR]              the dsmc_vs_theory figure
 
@@ -54,16 +55,20 @@ def _check_resume(args):
         raise ValueError("--resume needs --checkpoint PATH")
 
 
-def _emit(args, command, result, parameters):
+def _emit(args, command, result, parameters, extra=None, lines=()):
     from ..io import run_record, write_json
 
     d = result.as_dict() if hasattr(result, "as_dict") else result
+    if extra:
+        d = dict(d, **extra)
     if args.out:
         write_json(args.out, run_record(command, parameters, result=d))
     if args.json:
         print(json.dumps(d, indent=2))
     else:
         print(result.table() if hasattr(result, "table") else json.dumps(d, indent=2))
+        for line in lines:
+            print(line)
     complete = d.get("complete", True) if isinstance(d, dict) else True
     if not complete:
         print("run incomplete (stopped early); continue with --resume", file=sys.stderr)
@@ -163,6 +168,7 @@ class _Summary:
 
 # -------------------------------------------------------------------------------------- viscosity
 def cmd_viscosity(args):
+    from ..particles.cli import slab_observers, trajectory_outputs
     from .inhomogeneous import shear_wave, viscosity
 
     _check_resume(args)
@@ -170,12 +176,20 @@ def cmd_viscosity(args):
     kw = _run_kw(args)
     common = dict(per_cell=args.per_cell, u0=args.u0, replicas=args.replicas, delta=delta, kicks=args.kicks,
                   dim=args.dim)
-    if len(args.k_l) == len(args.cell) == len(args.dt) == 1:
-        res = shear_wave(args.alpha, args.k_l[0], args.cell[0], args.dt[0], seed=args.seed, **common, **kw)
-        _emit(args, "dsmc viscosity", res, res.parameters)
+    single = len(args.k_l) == len(args.cell) == len(args.dt) == 1
+    if not single and (args.checkpoint or args.resume or args.trajectory):
+        raise ValueError("--checkpoint/--resume/--trajectory apply to a single (k-l, cell, dt) point; give one "
+                         "value each")
+    if single:
+        observers = slab_observers(args)
+        try:
+            res = shear_wave(args.alpha, args.k_l[0], args.cell[0], args.dt[0], seed=args.seed, observers=observers,
+                             **common, **kw)
+        finally:
+            for ob in observers:
+                ob.close()
+        _emit(args, "dsmc viscosity", res, res.parameters, *trajectory_outputs(observers))
         return
-    if args.checkpoint or args.resume:
-        raise ValueError("--checkpoint/--resume apply to a single (k-l, cell, dt) point; give one value each")
     for key in ("checkpoint", "resume", "max_chunks", "chunk_steps"):
         kw.pop(key, None)
     res = viscosity(args.alpha, args.k_l, args.cell, args.dt, seed=args.seed, **common, **kw)
@@ -308,6 +322,9 @@ def register(subparsers):
     v.add_argument("--replicas", type=int, default=None, help=f"replicas (default {config.DSMC_SHEAR_REPLICAS})")
     v.add_argument("--kicks", type=int, default=None, help=f"waves per replica (default {config.DSMC_SHEAR_KICKS})")
     _common(v)
+    from ..particles.cli import add_slab_arguments
+
+    add_slab_arguments(v)
     v.set_defaults(func=cmd_viscosity)
 
     h = sub.add_parser("conductivity", help="kappa_bar and mu_bar from temperature and density waves: the "

@@ -141,7 +141,7 @@ def shear_wave(alpha, k_l=0.2, cell=None, dt=None, per_cell=None, u0=None, repli
                temperature=1.0, kicks=None, t_equil=None, t_skip=None, decays=None, sample_interval=1.0,
                quiet=True, density=1.0, sigma=1.0, mass=1.0, dim=2, *, checkpoint=None, resume=False,
                max_chunks=None, progress=False, threads=None, batch=None, chunk_steps=None,
-               callback=None) -> ShearWaveRun:
+               callback=None, observers=()) -> ShearWaveRun:
     """Measure the shear viscosity from the decay of u_y = u0 sin(kx) (periodic box L = 2 pi / k).
 
     Parameters
@@ -172,8 +172,10 @@ def shear_wave(alpha, k_l=0.2, cell=None, dt=None, per_cell=None, u0=None, repli
         at exactly u0; the decay law is unchanged).
     dim : int
         2 (disks) or 3 (spheres).
-    checkpoint, resume, max_chunks, progress, callback, threads, batch, chunk_steps
-        As for :meth:`deltagas.dsmc.slab.SlabDSMC.run` (chunk_steps is rounded up to whole sampling intervals).
+    checkpoint, resume, max_chunks, progress, callback, threads, batch, chunk_steps, observers
+        As for :meth:`deltagas.dsmc.slab.SlabDSMC.run` (chunk_steps is rounded up to whole sampling intervals;
+        observers, e.g. :class:`deltagas.particles.trajectory.SlabTrajectory`, see the run of kind
+        ``dsmc.shear``).
     """
     alpha = check_alpha(alpha)
     delta = check_delta(delta)
@@ -207,7 +209,7 @@ def shear_wave(alpha, k_l=0.2, cell=None, dt=None, per_cell=None, u0=None, repli
     schedule = kick_schedule(n_eq, n_seg, kicks, Wave("transverse", u0, 1, bool(quiet)))
     samples, status = box.run(n_steps, schedule, kind="dsmc.shear", extra_parameters={"u0": u0, "kicks": kicks},
                               checkpoint=checkpoint, resume=resume, max_chunks=max_chunks, progress=progress,
-                              callback=callback, chunk_steps=chunk_steps,
+                              callback=callback, chunk_steps=chunk_steps, observers=observers,
                               desc=f"dsmc shear alpha={alpha:g} kl={k_l:g}")
     return _analyse(samples, box, params, status, eta_th, gamma_th, t_skip, t_end, u0 * box.v_ref)
 

@@ -331,6 +331,42 @@ class SlabSamples:
                 "source": source, "a2": ca2, "k": k_red, "t": t_red, "T0": T0, "length": length}
 
 
+# ------------------------------------------------------------------------------------- observers
+@dataclass(frozen=True)
+class SlabState:
+    """What an observer of :meth:`SlabDSMC.run` sees (``engine`` of :mod:`deltagas.particles.observers`): the
+    positions ``x`` (R, N) in [0, L), the velocities ``v`` (R, N, d) after ``step`` steps (the run's arrays:
+    copy what you keep), and the run's ``box`` (its :class:`SlabDSMC`: ``length``, ``dim``, ``mass``,
+    ``sigma``, ...).  ``time``: step times the step, mean free times."""
+
+    box: "SlabDSMC"
+    x: np.ndarray
+    v: np.ndarray
+    step: int
+
+    @property
+    def dim(self) -> int:
+        return self.box.dim
+
+    @property
+    def time(self) -> float:
+        return self.step * self.box.dt
+
+
+@dataclass
+class _RunView:
+    """The run as observers see it in ``bind`` (:mod:`deltagas.particles.observers`): the step ``dt`` in mean
+    free times (the unit of ``every`` is then tau = 1), no equilibration of its own (it is part of the
+    schedule), the sampling interval ``sample_steps``."""
+
+    kind: str
+    params: dict
+    dt: float
+    n_samples: int
+    sample_steps: int
+    n_equil: int = 0
+
+
 # ------------------------------------------------------------------------------------- solver
 class SlabDSMC:
     """Inhomogeneous DSMC of the Delta-model in a periodic box resolved along x (see the module docstring).
@@ -503,11 +539,17 @@ class SlabDSMC:
 
     # -------------------------------------------------------------------------- protocol
     def run(self, n_steps, schedule=(), *, kind="dsmc.slab", extra_parameters=None, checkpoint=None,
-            resume=False, max_chunks=None, progress=False, callback=None, chunk_steps=None, desc=None):
+            resume=False, max_chunks=None, progress=False, callback=None, chunk_steps=None, desc=None,
+            observers=()):
         """Run ``n_steps`` steps from the *initial state* with the waves of ``schedule`` ((step, Wave or
         [Waves]) pairs, imposed at the start of that step) through :func:`deltagas.runner.run`:
         checkpoints, bit-identical resume, progress.  Returns (SlabSamples of the whole run, RunStatus); the
-        held state becomes the final one."""
+        held state becomes the final one.
+
+        ``observers``: :class:`deltagas.particles.Observer` objects (e.g.
+        :class:`deltagas.particles.trajectory.SlabTrajectory`), bound with ``tau`` = 1 (their ``every`` in mean
+        free times) and shown a :class:`SlabState` after every multiple of their ``stride`` (the run stops
+        there; its numbers do not change); they keep no arrays in the checkpoint."""
         n_steps = self.steps(check_int(n_steps, "n_steps", 1) * self.dt)
         events = {}
         for step, waves in schedule:
@@ -527,6 +569,14 @@ class SlabDSMC:
                       schedule=[[s, [[w.kind, w.amplitude, w.mode, w.quiet, w.alternate] for w in ws]]
                                 for s, ws in sorted(events.items())], **(extra_parameters or {}))
         ev_steps = sorted(events)
+        from ..particles import observers as _observers
+
+        obs = _observers.attach(observers, _RunView(kind, params, self.dt, n_steps, self.per), 1.0)
+        for o in obs:
+            if o.stride % self.per:
+                raise ValueError(f"observer {o.name}: stride {o.stride} is not a multiple of the sampling "
+                                 f"interval ({self.per} steps)")
+        begun = []
 
         def init():
             st = self.initial_state()
@@ -535,18 +585,29 @@ class SlabDSMC:
 
         def advance(arrays, s0, ns):
             end = s0 + ns
+            if not begun:  # the first step of this call (0, or the checkpoint's)
+                begun.append(s0)
+                for o in obs:
+                    o.begin(SlabState(self, arrays["x"], arrays["v"], s0), s0)
             while s0 < end:
                 for w in events.get(s0, ()):
                     self.perturb(w, x=arrays["x"], v=arrays["v"])
-                nxt = min([e for e in ev_steps if e > s0] + [end])
+                nxt = min([e for e in ev_steps if e > s0] + [(s0 // o.stride + 1) * o.stride for o in obs] + [end])
                 self.advance_arrays(arrays["x"], arrays["v"], s0, nxt - s0,
                                     arrays["rec"][:, s0 // self.per:nxt // self.per])
                 s0 = nxt
+                for o in obs:
+                    if s0 % o.stride == 0:
+                        o.observe(SlabState(self, arrays["x"], arrays["v"], s0), s0, True)
 
-        arrays, status = run_arrays(kind, params, n_steps, chunk, init, advance, ("x", "v"), checkpoint=checkpoint,
-                                    resume=resume, every_s=config.DSMC_CHECKPOINT_SECONDS, max_chunks=max_chunks,
-                                    progress=progress, desc=desc or f"dsmc slab alpha={self.alpha:g}",
-                                    callback=callback)
+        try:
+            arrays, status = run_arrays(kind, params, n_steps, chunk, init, advance, ("x", "v"),
+                                        checkpoint=checkpoint, resume=resume, every_s=config.DSMC_CHECKPOINT_SECONDS,
+                                        max_chunks=max_chunks, progress=progress,
+                                        desc=desc or f"dsmc slab alpha={self.alpha:g}", callback=callback)
+        finally:
+            for o in obs:
+                o.close()
         self.x, self.v = arrays["x"].copy(), arrays["v"].copy()
         self.step = status.step
         return self.samples(arrays["rec"][:, :status.step // self.per]), status

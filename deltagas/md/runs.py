@@ -85,6 +85,7 @@ class _Runner:
         self.events0 = engine.n_events
         self.coll0 = engine.n_collisions
         self.observers = []  # deltagas.particles.observers: they see the engine after every step
+        self._begun = False
 
     # subclasses: start_sampling(), sample(k), arrays() -> dict (the sample arrays, written row by row, and
     # copies of anything changed in place), load_arrays(dict)
@@ -93,6 +94,10 @@ class _Runner:
 
     def advance_chunk(self):
         k = self.position
+        if not self._begun:  # the first step of this call: observers learn where the run starts
+            self._begun = True
+            for ob in self.observers:
+                ob.begin(self.engine, k)
         if k == self.n_equil:
             self.start_sampling()
         self.before_step(k)

@@ -5,7 +5,9 @@
   ``--trajectory-precision``, and for ``md steady`` ``--structure [STEM]``, ``--structure-every K``,
   ``--distribution [STEM]``; :func:`md_observers` builds the observers, :func:`md_outputs` writes what they
   measured;
-* ``deltagas dsmc steady --distribution [STEM]`` (:func:`add_dsmc_arguments`, :func:`dsmc_outputs`).
+* ``deltagas dsmc steady --distribution [STEM]`` (:func:`add_dsmc_arguments`, :func:`dsmc_outputs`);
+* ``deltagas dsmc viscosity --trajectory FILE.gsd [--trajectory-every T]`` (:func:`add_slab_arguments`,
+  :func:`slab_observers`, :func:`trajectory_outputs`).
 """
 
 from __future__ import annotations
@@ -26,14 +28,28 @@ def _figure_formats_argument(p):
 
 
 # ------------------------------------------------------------------------------------ MD
-def add_md_arguments(p, steady=True):
+def add_trajectory_arguments(p, what="positions, velocities, box, diameter",
+                             every="collisions per particle between frames (rounded to whole steps"):
+    """``--trajectory FILE.gsd``, ``--trajectory-every T``, ``--trajectory-precision`` (MD and slab DSMC)."""
     p.add_argument("--trajectory", default=None, metavar="FILE.gsd",
-                   help="write a GSD trajectory (HOOMD format: positions, velocities, box, diameter, the run's "
-                        "parameters); continued without duplicate frames on --resume")
+                   help=f"write a GSD trajectory (HOOMD format: {what}, the run's parameters); continued without "
+                        f"duplicate frames on --resume")
     p.add_argument("--trajectory-every", type=float, default=None, metavar="T",
-                   help="collisions per particle between frames (rounded to whole steps; default: 100 frames)")
+                   help=f"{every}; default: 100 frames)")
     p.add_argument("--trajectory-precision", default="double", choices=("double", "single"),
                    help="floats in the trajectory (default double: the run's numbers bit for bit)")
+
+
+def _trajectory(args, cls):
+    if getattr(args, "trajectory", None):
+        return [cls(args.trajectory, args.trajectory_every, args.trajectory_precision)]
+    if getattr(args, "trajectory_every", None) is not None:
+        raise ValueError("trajectory-every needs --trajectory FILE.gsd")
+    return []
+
+
+def add_md_arguments(p, steady=True):
+    add_trajectory_arguments(p)
     if steady:
         p.add_argument("--structure", nargs="?", const="md_structure", default=None, metavar="STEM",
                        help="measure g(r), g(sigma+) and S(k) (freud); writes STEM_gr.csv, STEM_contact.csv, "
@@ -48,13 +64,9 @@ def add_md_arguments(p, steady=True):
 
 def md_observers(args) -> list:
     """The observers the MD options ask for (before the run: a missing package fails here)."""
-    obs = []
-    if getattr(args, "trajectory", None):
-        from .trajectory import MDTrajectory
+    from .trajectory import MDTrajectory
 
-        obs.append(MDTrajectory(args.trajectory, args.trajectory_every, args.trajectory_precision))
-    elif getattr(args, "trajectory_every", None) is not None:
-        raise ValueError("trajectory-every needs --trajectory FILE.gsd")
+    obs = _trajectory(args, MDTrajectory)
     if getattr(args, "structure", None):
         from .structure import StructureObserver
 
@@ -70,13 +82,10 @@ def md_observers(args) -> list:
 
 def md_outputs(result, args, observers) -> tuple[dict, list[str]]:
     """Write what the observers measured; returns (keys added to the JSON result, lines for the table)."""
-    extra, lines = {}, []
     formats = _formats(args) if observers else ()
+    extra, lines = trajectory_outputs(observers)
     for ob in observers:
-        if ob.name == "trajectory":
-            extra["trajectory"] = ob.summary()
-            lines.append(f"trajectory: {ob.summary()['frames']} frames in {ob.path}")
-        elif ob.name == "structure":
+        if ob.name == "structure":
             s = ob.result()
             ref = s.compare(result)
             files = s.write(args.structure, formats)
@@ -95,6 +104,27 @@ def md_outputs(result, args, observers) -> tuple[dict, list[str]]:
 
 
 # ------------------------------------------------------------------------------------ DSMC
+def add_slab_arguments(p):
+    """The trajectory options of the slab DSMC commands (``dsmc viscosity``)."""
+    add_trajectory_arguments(p, "one replica's positions along x and velocities",
+                             "mean free times between frames (rounded to whole sampling intervals")
+
+
+def slab_observers(args) -> list:
+    """The observers the slab DSMC options ask for (before the run: a missing gsd fails here)."""
+    from .trajectory import SlabTrajectory
+
+    return _trajectory(args, SlabTrajectory)
+
+
+def trajectory_outputs(observers) -> tuple[dict, list[str]]:
+    """The trajectory's summary (for the JSON result) and its line (for the table)."""
+    for ob in observers:
+        if ob.name == "trajectory":
+            return {"trajectory": ob.summary()}, [f"trajectory: {ob.summary()['frames']} frames in {ob.path}"]
+    return {}, []
+
+
 def add_dsmc_arguments(p):
     p.add_argument("--distribution", nargs="?", const="dsmc_distribution", default=None, metavar="STEM",
                    help="also histogram the reduced speed and one velocity component against f_M and the Sonine "

@@ -1,8 +1,9 @@
 """Trajectories in GSD, the file format of HOOMD-blue (read by OVITO, VMD's gsd plugin, freud and HOOMD).
 
 :class:`TrajectoryWriter` is the one writer: any run hands it its state (positions, velocities, box,
-diameter, mass, periodic images, time) at the steps it chooses; :class:`MDTrajectory` is that writer as an
-observer of the MD runs (:mod:`deltagas.particles.observers`).  :func:`read_frame`, :func:`frame_count`
+diameter, mass, periodic images, time) at the steps it chooses; :class:`MDTrajectory` and
+:class:`SlabTrajectory` are that writer as an observer (:mod:`deltagas.particles.observers`) of the MD runs
+and of the slab DSMC (:meth:`deltagas.dsmc.slab.SlabDSMC.run`, :func:`deltagas.dsmc.shear_wave`).  :func:`read_frame`, :func:`frame_count`
 and :func:`metadata` read the files back.
 
 What a frame holds (HOOMD schema 2.0, written by ``gsd`` >= 5)
@@ -18,7 +19,11 @@ What a frame holds (HOOMD schema 2.0, written by ``gsd`` >= 5)
   ``log/deltagas/box`` keeps the exact side lengths, which :func:`read_frame` uses.
 * A run that resolves positions along x only (the inhomogeneous DSMC) writes them with
   :meth:`TrajectoryWriter.write_resolved`: the other coordinates at the box centre, ``log/deltagas/resolved_axes``
-  = 1.
+  = 1.  :class:`SlabTrajectory` writes one replica of the slab DSMC (replica 0 unless asked otherwise) so:
+  x in [0, L) with L the box length, the velocities as the run holds them (both in the run's physical units:
+  lengths in sigma at the run's density, velocities with the run's mass and temperature), ``diameter`` the
+  run's sigma (nominal: the other coordinates are not tracked); per frame ``log/deltagas/time`` in mean free
+  times and ``.../temperature`` of that replica (m/d times its mean squared peculiar velocity).
 * ``log/deltagas/run``: JSON with the kind of run, its parameters (seed included), the package version, the
   frame interval and the conventions above; ``log/deltagas/time``, ``.../temperature``,
   ``.../collisions``: per-frame scalars.
@@ -336,8 +341,71 @@ def read_frame(path, frame=-1) -> ParticleFrame:
                              source=str(path), frame=k, resolved_axes=int(ra[0]) if ra is not None else None)
 
 
-# ------------------------------------------------------------------------------------ MD observer
-class MDTrajectory(Observer):
+# ------------------------------------------------------------------------------------ observers
+class _Trajectory(Observer):
+    """The trajectory as an observer: one file, one frame every ``stride`` steps, opened by ``begin`` (created
+    at step 0, continued without duplicate frames after a checkpoint's step).  Subclasses say what one unit
+    of ``every`` is (``tau`` of ``bind``, :attr:`time_unit`) and how a frame is written (:meth:`_write`)."""
+
+    name = "trajectory"
+    time_unit = "collision_times"
+
+    def __init__(self, path, every=None, precision="double"):
+        if every is not None:
+            every = float(every)
+            if not (every > 0 and np.isfinite(every)):
+                raise ValueError(f"trajectory every must be > 0 {self.time_unit.replace('_', ' ')}, got {every!r}")
+        if precision not in PRECISIONS:
+            raise ValueError(f"trajectory precision must be one of {PRECISIONS}, got {precision!r}")
+        _gsd()  # fail before the run starts if gsd is missing
+        self.path = Path(path)
+        self.every = every
+        self.precision = precision
+        self.writer = None
+
+    def _stride(self) -> int:
+        if self.every is None:
+            return max(1, self.total // 100)
+        return max(1, int(round(self.every * self.tau / self.dt)))
+
+    def bind(self, run, tau):
+        super().bind(run, tau)
+        self.stride = self._stride()
+        self.record = {"kind": self.run_kind, "parameters": self.run_parameters, "frame_every_steps": self.stride,
+                       "step_time": self.dt, f"{self.time_unit[:-1]}": self.tau,
+                       f"frame_every_{self.time_unit}": self.stride * self.dt / self.tau}
+
+    def begin(self, engine, step):
+        self.close()
+        if step <= 0:
+            self.writer = TrajectoryWriter.create(self.path, engine.dim, self.record, self.precision)
+        else:
+            self.writer = TrajectoryWriter.resume(self.path, engine.dim, self.record, step, self.precision)
+
+    def observe(self, engine, step, sampling):
+        if self.writer is None:  # a run that does not call begin: it started at the step before this one
+            self.begin(engine, step - 1)
+        if step % self.stride == 0:
+            self._write(engine, step)
+        if step >= self.total:
+            self.close()
+
+    def _write(self, engine, step):
+        raise NotImplementedError
+
+    def close(self):
+        if self.writer is not None:
+            self.writer.close()
+            self.writer = None
+
+    def summary(self) -> dict:
+        """What was written: path, frames, interval, size."""
+        return {"path": str(self.path), "frames": frame_count(self.path) if self.path.exists() else 0,
+                "frame_every_steps": getattr(self, "stride", None), "precision": self.precision,
+                "bytes": _size(self.path)}
+
+
+class MDTrajectory(_Trajectory):
     """A GSD trajectory of an MD run (``observers=[MDTrajectory(path)]`` of :func:`deltagas.md.run_steady` or
     :func:`deltagas.md.run_viscosity`).
 
@@ -348,52 +416,48 @@ class MDTrajectory(Observer):
     docstring), so frames never repeat.
     """
 
-    name = "trajectory"
+    def _write(self, engine, step):
+        self.writer.write(step, engine.positions, engine.velocities, engine.box, sigma=engine.sigma,
+                          mass=engine.mass, images=engine.images, time=engine.time,
+                          log={"temperature": engine.temperature(), "collisions": engine.n_collisions})
 
-    def __init__(self, path, every=None, precision="double"):
-        if every is not None:
-            every = float(every)
-            if not (every > 0 and np.isfinite(every)):
-                raise ValueError(f"trajectory every must be > 0 collision times, got {every!r}")
-        if precision not in PRECISIONS:
-            raise ValueError(f"trajectory precision must be one of {PRECISIONS}, got {precision!r}")
-        _gsd()  # fail before the run starts if gsd is missing
-        self.path = Path(path)
-        self.every = every
-        self.precision = precision
-        self.writer = None
+
+class SlabTrajectory(_Trajectory):
+    """A GSD trajectory of a slab DSMC run (``observers=[SlabTrajectory(path)]`` of
+    :meth:`deltagas.dsmc.slab.SlabDSMC.run` or :func:`deltagas.dsmc.shear_wave`): frames of
+    :meth:`TrajectoryWriter.write_resolved` holding replica ``replica`` (positions along x, velocities).
+
+    A frame is written every ``every`` mean free times (rounded to a whole number >= 1 of the run's sampling
+    intervals; default: 100 frames over the whole run, equilibration included), after the step that
+    completes it; the run stops there (which does not change its numbers: its random numbers are keyed by
+    step).  Resuming: as :class:`MDTrajectory`, the file keeps the frames up to the checkpoint's step.
+    """
+
+    time_unit = "mean_free_times"
+
+    def __init__(self, path, every=None, precision="double", replica=0):
+        super().__init__(path, every, precision)
+        if isinstance(replica, bool) or int(replica) != replica or replica < 0:
+            raise ValueError(f"trajectory replica must be an integer >= 0, got {replica!r}")
+        self.replica = int(replica)
 
     def bind(self, run, tau):
+        self.sample_steps = int(getattr(run, "sample_steps", 1))
         super().bind(run, tau)
-        if self.every is None:
-            self.stride = max(1, self.total // 100)
-        else:
-            self.stride = max(1, int(round(self.every * self.tau / self.dt)))
-        self.record = {"kind": self.run_kind, "parameters": self.run_parameters, "frame_every_steps": self.stride,
-                       "step_time": self.dt, "collision_time": self.tau,
-                       "frame_every_collision_times": self.stride * self.dt / self.tau}
+        if self.replica >= int(run.params.get("replicas", self.replica + 1)):
+            raise ValueError(f"trajectory replica = {self.replica} does not exist (the run has "
+                             f"{run.params.get('replicas')} replicas)")
+        self.record["replica"] = self.replica
 
-    def _open(self, engine, step):
-        if step <= 1:
-            return TrajectoryWriter.create(self.path, engine.dim, self.record, self.precision)
-        return TrajectoryWriter.resume(self.path, engine.dim, self.record, step - 1, self.precision)
+    def _stride(self) -> int:
+        per = self.sample_steps  # the slab run records (and can stop) at multiples of its sampling interval
+        return per * max(1, int(round(super()._stride() / per)))
 
-    def observe(self, engine, step, sampling):
-        if self.writer is None:
-            self.writer = self._open(engine, step)
-        if step % self.stride == 0:
-            self.writer.write(step, engine.positions, engine.velocities, engine.box, sigma=engine.sigma,
-                              mass=engine.mass, images=engine.images, time=engine.time,
-                              log={"temperature": engine.temperature(), "collisions": engine.n_collisions})
-        if step >= self.total:
-            self.close()
-
-    def close(self):
-        if self.writer is not None:
-            self.writer.close()
-
-    def summary(self) -> dict:
-        """What was written: path, frames, interval, size."""
-        return {"path": str(self.path), "frames": frame_count(self.path) if self.path.exists() else 0,
-                "frame_every_steps": getattr(self, "stride", None), "precision": self.precision,
-                "bytes": _size(self.path)}
+    def _write(self, state, step):
+        r = self.replica
+        v = state.v[r]
+        w = v - v.mean(axis=0)
+        box = state.box
+        self.writer.write_resolved(step, state.x[r], v, box.length, sigma=box.sigma, mass=box.mass,
+                                   time=state.time,
+                                   log={"temperature": box.mass * float(np.mean(np.sum(w * w, axis=1))) / box.dim})
