@@ -4,7 +4,7 @@
     deltagas dsmc relax     --alpha A --t0-ratio R [R ...]                     homogeneous hydrodynamics
     deltagas dsmc cool      --alpha A                                          homogeneous cooling (Delta = 0)
     deltagas dsmc viscosity --alpha A [--k-l K ...] [--cell C ...] [--dt T ...] shear-wave viscosity
-                            [--trajectory FILE.gsd [--trajectory-every T]]   (GSD frames of one replica)
+    deltagas dsmc viscosity ... --trajectory FILE.gsd [--trajectory-every T]   GSD frames of one replica
     deltagas dsmc conductivity --alpha A [--k-l K ...] [--cell C ...] [--dt T ...]  kappa_bar, mu_bar
     deltagas dsmc figure    [--from RESULTS.json] [--out-dir DIR]              the dsmc_vs_theory figure
 
