@@ -2,7 +2,8 @@
 each as the ratio of a run with it to the same run without it (measured in this script, one after the other),
 and the time of ``deltagas show`` on the trajectory (the whole command, start-up included).
 
-    python benchmarks/particles_overhead.py [--n 100000] [--frames 100] [--dsmc-n 100000] [--out DIR]
+    python benchmarks/particles_overhead.py [--n 100000] [--frames 100] [--dsmc-n 100000] [--slab-replicas 32]
+                                               [--out DIR]
 
 Run it under the CPU lock of a shared machine (``flock /tmp/deltagas-cpu.lock python ...``): the ratios are
 only meaningful when both runs of a pair see the same machine.  Prints one table and writes
@@ -32,12 +33,32 @@ def _md(n, frames, dim, phi, observers=()):
     return time.perf_counter() - t0, r
 
 
+def _slab(out, replicas):
+    """A shear-wave run of the slab DSMC without and with its trajectory (one replica, 100 frames)."""
+    from deltagas.dsmc import shear_wave
+    from deltagas.particles.trajectory import SlabTrajectory, frame_count
+
+    sw = dict(k_l=0.2, replicas=replicas, kicks=1, seed=1, threads=1)
+    shear_wave(1.0, k_l=0.5, delta=0.0, replicas=3, kicks=1, per_cell=10)  # compile outside the timings
+    t0 = time.perf_counter()
+    shear_wave(0.8, **sw)
+    base = time.perf_counter() - t0
+    path = out / "slab.gsd"
+    t0 = time.perf_counter()
+    shear_wave(0.8, **sw, observers=[SlabTrajectory(path)])
+    t = time.perf_counter() - t0
+    size, frames = os.path.getsize(path), frame_count(path)
+    return {"base_s": base, "with_s": t, "ratio": t / base, "frames": frames, "bytes": size,
+            "bytes_per_frame": size / frames, "write_s_per_frame": (t - base) / frames}
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=100_000)
     ap.add_argument("--frames", type=int, default=100)
     ap.add_argument("--phi", type=float, default=0.25)
     ap.add_argument("--dsmc-n", type=int, default=100_000, help="particles per replica of the DSMC histogram runs")
+    ap.add_argument("--slab-replicas", type=int, default=32, help="replicas of the slab DSMC trajectory run")
     ap.add_argument("--out", default="results/benchmarks")
     args = ap.parse_args(argv)
     from deltagas.dsmc import steady
@@ -69,6 +90,7 @@ def main(argv=None):
     t, _ = _md(2000, 400, 2, 0.3, [StructureObserver(StructureBins())])
     rows["structure N=2000 every sample"] = {"base_s": base, "with_s": t, "ratio": t / base,
                                              "s_per_sample": (t - base) / 400}
+    rows[f"slab trajectory ({args.slab_replicas} replicas)"] = _slab(out, args.slab_replicas)
     # DSMC velocity histogram every 0.5 mean free times
     for dim in (2, 3):
         kw = dict(n=args.dsmc_n, replicas=2, seed=1, threads=1)
@@ -89,7 +111,7 @@ def main(argv=None):
         else:
             print(f"{k:<34} {'':>11} {r['wall_s']:>9.2f} {'':>6}  deltagas show, whole command (rc {r['rc']})")
     (out / "particles_overhead.json").write_text(json.dumps({"n": args.n, "frames": args.frames, "phi": args.phi,
-                                                             "dsmc_n": args.dsmc_n,
+                                                             "dsmc_n": args.dsmc_n, "slab_replicas": args.slab_replicas,
                                                              "rows": rows}, indent=2) + "\n")
 
 
