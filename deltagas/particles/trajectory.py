@@ -3,8 +3,8 @@
 :class:`TrajectoryWriter` is the one writer: any run hands it its state (positions, velocities, box,
 diameter, mass, periodic images, time) at the steps it chooses; :class:`MDTrajectory` and
 :class:`SlabTrajectory` are that writer as an observer (:mod:`deltagas.particles.observers`) of the MD runs
-and of the slab DSMC (:meth:`deltagas.dsmc.slab.SlabDSMC.run`, :func:`deltagas.dsmc.shear_wave`).  :func:`read_frame`, :func:`frame_count`
-and :func:`metadata` read the files back.
+and of the slab DSMC (:meth:`deltagas.dsmc.slab.SlabDSMC.run`, :func:`deltagas.dsmc.shear_wave`).
+:func:`read_frame`, :func:`frame_count` and :func:`metadata` read the files back.
 
 What a frame holds (HOOMD schema 2.0, written by ``gsd`` >= 5)
 ---------------------------------------------------------------
@@ -15,8 +15,9 @@ What a frame holds (HOOMD schema 2.0, written by ``gsd`` >= 5)
   x_file = x - L/2 for the package's x in [0, L) (in 2-d the z column is 0); ``velocity``; ``image`` (the
   periodic image counters, so that unwrapped trajectories x + image L can be rebuilt); ``diameter`` (sigma),
   ``mass``, one type (``disk`` or ``sphere``).  Floats are double precision by default (the engine's numbers
-  bit for bit); ``precision="single"`` halves the file.  The schema stores the box in single precision;
-  ``log/deltagas/box`` keeps the exact side lengths, which :func:`read_frame` uses.
+  bit for bit); ``precision="single"`` stores 36 instead of 60 bytes per particle and frame (of a 3-vector
+  position, velocity and image).  The schema stores the box in single precision; ``log/deltagas/box`` keeps
+  the exact side lengths, which :func:`read_frame` uses.
 * A run that resolves positions along x only (the inhomogeneous DSMC) writes them with
   :meth:`TrajectoryWriter.write_resolved`: the other coordinates at the box centre, ``log/deltagas/resolved_axes``
   = 1.  :class:`SlabTrajectory` writes one replica of the slab DSMC (replica 0 unless asked otherwise) so:
