@@ -67,3 +67,51 @@ def elastic_reference(d):
     if d == 2:
         return 0.5 / math.sqrt(math.pi), 2.0 / math.sqrt(math.pi)
     return 5.0 / (16.0 * math.sqrt(math.pi)), 75.0 / (64.0 * math.sqrt(math.pi))
+
+
+def garzo_dufty_enskog_hcs(alpha, d, phi, chi):
+    """Enskog coefficients of inelastic hard disks/spheres in the homogeneous cooling state, standard first
+    Sonine (Garzo and Dufty, PRE 59, 5895 (1999), d = 3; the general-d forms of Garzo's later work), with the
+    kurtosis written as a2 (their c = 2 a2) and the dilute frequencies of :func:`brey_cubero_hcs` times chi:
+
+        eta   = eta_k [1 + 2^(d-1)/(d+2) phi chi (1+alpha)] + d/(d+2) eta_b
+        eta_b = 2^(2d+1)/(pi (d+2)) phi^2 chi (1+alpha)(1 - a2/16)                     (units eta0)
+        eta_k = [1 - 2^(d-2)/(d+2) (1+alpha)(1-3alpha) phi chi] / (chi (nu_eta* - zeta*/2))
+        kappa = kappa_k [1 + 3 2^(d-2)/(d+2) phi chi (1+alpha)]
+                + 2^(2d+1)(d-1)/((d+2)^2 pi) phi^2 chi (1+alpha)(1 + 7 a2/16)            (units kappa0)
+        kappa_k = (d-1)/d {1 + 2 a2 + 3 2^(d-3)/(d+2) phi chi (1+alpha)^2 [2alpha - 1 + a2(1+alpha)]}
+                  / (chi (nu_kappa* - 2 zeta*))
+        zeta_U0 = -3 2^(d-2)/d phi chi (1 - alpha^2),   p/(nT) = 1 + 2^(d-2) (1+alpha) phi chi.
+
+    The units of the frequencies are n T/eta0 (so the factors (d-1)/d and 1 below are those units)."""
+    bc = brey_cubero_hcs(alpha, d)
+    a2 = bc["a2"]
+    zeta = (d + 2) * (1 - alpha**2) * (1 + 3 * a2 / 16) / (4 * d)
+    nu_eta = (3 - 3 * alpha + 2 * d) * (1 + alpha) * (1 - a2 / 32) / (4 * d)
+    nu_kappa = (1 + alpha) / d * ((d - 1) / 2 + 3 * (d + 8) * (1 - alpha) / 16
+                                  + (4 + 5 * d - 3 * (4 - d) * alpha) * a2 / 512)
+    pc = phi * chi
+    eta_b = 2 ** (2 * d + 1) / (math.pi * (d + 2)) * phi * pc * (1 + alpha) * (1 - a2 / 16)
+    eta_k = (1 - 2 ** (d - 2) / (d + 2) * (1 + alpha) * (1 - 3 * alpha) * pc) / (chi * (nu_eta - zeta / 2))
+    eta = eta_k * (1 + 2 ** (d - 1) / (d + 2) * pc * (1 + alpha)) + d / (d + 2) * eta_b
+    kappa_k = ((d - 1) / d * (1 + 2 * a2 + 3 * 2 ** (d - 3) / (d + 2) * pc * (1 + alpha) ** 2
+                              * (2 * alpha - 1 + a2 * (1 + alpha))) / (chi * (nu_kappa - 2 * zeta)))
+    kappa = (kappa_k * (1 + 3 * 2 ** (d - 2) / (d + 2) * pc * (1 + alpha))
+             + 2 ** (2 * d + 1) * (d - 1) / ((d + 2) ** 2 * math.pi) * phi * pc * (1 + alpha) * (1 + 7 * a2 / 16))
+    return {"a2": a2, "eta": eta, "eta_bulk": eta_b, "kappa": kappa, "zeta_u0": -3 * 2 ** (d - 2) / d * pc * (1 - alpha**2),
+            "z": 1 + 2 ** (d - 2) * (1 + alpha) * pc}
+
+
+def enskog_elastic(d, phi, chi):
+    """Standard Enskog theory of elastic hard disks/spheres, first Sonine (Chapman and Cowling for spheres,
+    Gass 1971 for disks), in units of the dilute eta0, kappa0:
+    eta/eta0 = (1/chi)[1 + 2^d phi chi/(d+2)]^2 + 2^(2d+2) d phi^2 chi/(pi (d+2)^2)   (d = 3: 1/chi + 3.2 phi + 12.34 phi^2 chi;
+                                                                                    d = 2: 1/chi + 2 phi + (1 + 8/pi) phi^2 chi),
+    kappa/kappa0 = (1/chi)[1 + 3 2^(d-1) phi chi/(d+2)]^2 + 2^(2d+2)(d-1) phi^2 chi/(pi (d+2)^2)
+                                                                                    (d = 2: 1/chi + 3 phi + (9/4 + 4/pi) phi^2 chi),
+    eta_b/eta0 = 2^(2d+2) phi^2 chi/(pi (d+2))  (d = 3: 256/(5 pi), d = 2: 16/pi), p/(nT) = 1 + 2^(d-1) phi chi."""
+    return {"eta": (1 + 2**d * phi * chi / (d + 2)) ** 2 / chi + 2 ** (2 * d + 2) * d * phi**2 * chi / (math.pi * (d + 2) ** 2),
+            "kappa": (1 + 3 * 2 ** (d - 1) * phi * chi / (d + 2)) ** 2 / chi
+            + 2 ** (2 * d + 2) * (d - 1) * phi**2 * chi / (math.pi * (d + 2) ** 2),
+            "eta_bulk": 2 ** (2 * d + 2) * phi**2 * chi / (math.pi * (d + 2)),
+            "z": 1 + 2 ** (d - 1) * phi * chi}

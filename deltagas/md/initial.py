@@ -18,14 +18,10 @@ from .. import config
 from .._rng import normal_pair, uniform
 from .._validation import check_dim, check_positive
 from ..checkpoint import load_checkpoint, save_checkpoint
+from ..theory.gas import particle_volume  # noqa: F401  (re-exported: the MD's geometry)
 
 _STREAM_VELOCITY, _STREAM_MELT_VELOCITY, _STREAM_SITES = 1, 2, 3
 CONFIGURATION_KIND = "md.configuration"
-
-
-def particle_volume(dim: int, sigma: float = 1.0) -> float:
-    """Volume (area) of one sphere (disk) of diameter sigma."""
-    return math.pi ** (dim / 2) / math.gamma(dim / 2 + 1) * (sigma / 2) ** dim
 
 
 def box_side(n: int, phi: float, dim: int, sigma: float = 1.0) -> float:

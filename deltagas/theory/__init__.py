@@ -9,6 +9,7 @@ Layout
 base.py          the interface, the result objects, the shared algorithms (total cooling-rate slope,
                  steady state, uncertainty propagation, caches)
 first_sonine.py  FirstSonine(formulas="verified" | "seed"): the seed's theory, (ap1.14), (2.28)-(2.30), (ap3.3)
+enskog.py        Enskog(phi, chi, base): the revised Enskog theory at finite density (docs/enskog.md)
 api.py           steady_state, coefficients, normal_solutions, dimensional; the registry of theories
 sonine.py        first-Sonine closed forms of the homogeneous problem (ap1.12)-(ap1.18), (4.5)
 frequencies.py   first-Sonine collision frequencies (ap2.5)-(ap2.6), (ap3.6)-(ap3.7), printed and verified
@@ -33,6 +34,7 @@ from .api import (
     steady_table,
 )
 from .base import STEADY_METHODS, Coefficients, DerivedFunction, NormalSolutions, SteadyState, Theory
+from .enskog import CONTACT_VALUES, Enskog, register_contact_value
 from .first_sonine import FirstSonine, closed_forms, coefficient_trajectory, hydrodynamic_a2
 from .frequencies import chi, eta_source, kappa_source, nu_eta_bar, nu_kappa_bar, nu_mu_bar, zeta1_bar
 from .normal import GridFunction
@@ -42,6 +44,9 @@ from .units import conductivity_unit, eta0, kappa0, viscosity_unit
 __all__ = [
     "Theory",
     "FirstSonine",
+    "Enskog",
+    "CONTACT_VALUES",
+    "register_contact_value",
     "THEORIES",
     "register_theory",
     "make_theory",

@@ -16,6 +16,7 @@ from .._results import ResultMixin
 from .._validation import check_formulas, check_positive
 from .._version import __version__
 from .base import STEADY_METHODS, Coefficients, NormalSolutions, SteadyState, Theory
+from .enskog import Enskog
 from .first_sonine import FirstSonine
 from .units import eta0, kappa0
 
@@ -32,6 +33,7 @@ def register_theory(cls: type[Theory]) -> type[Theory]:
 
 
 register_theory(FirstSonine)
+register_theory(Enskog)
 
 
 def make_theory(name: str, **options) -> Theory:

@@ -160,10 +160,11 @@ class NormalSolutions:
     """
 
     def __init__(self, theory: "Theory", alpha, dim, method, x_max, moments, eta, kappa, mu, zeta1,
-                 extra=None, trajectories=None):
+                 extra=None, trajectories=None, eta_bulk=None):
         self.theory, self.alpha, self.dim, self.method, self.x_max = theory, alpha, dim, method, x_max
         self.moments = dict(moments)
         self.eta, self.kappa, self.mu, self.zeta1 = eta, kappa, mu, zeta1
+        self.eta_bulk = _ZERO if eta_bulk is None else eta_bulk
         self.extra = dict(extra or {})
         self.trajectories = trajectories or {}
 
@@ -220,6 +221,21 @@ class NormalSolutions:
         x = np.asarray(x, dtype=float)
         return self.theory.zeta0_bar_slope(self.alpha, x, self.moments_at(x), self.moment_slopes_at(x), self.dim)
 
+    def local(self, x, phi=None) -> dict:
+        """Every reduced coefficient the hydrodynamic equations need at Delta* ``x`` (array): a2, eta, kappa,
+        mu, zeta0, zeta0_s (total slope), zeta1, eta_bulk, and the equation of state z = p/(nT),
+        p_n = (1/T) dp/dn, p_T = (1/n) dp/dT, zeta0_n = (n/zeta0) dzeta0/dn.  ``phi``: the local packing
+        fraction, for theories that depend on the density (dense theories override this; a dilute theory's
+        reduced coefficients do not depend on n, so it is ignored)."""
+        x = np.asarray(x, dtype=float)
+        th, al, d = self.theory, self.alpha, self.dim
+        mom, slopes = self.moments_at(x), self.moment_slopes_at(x)
+        out = {"a2": self.a2(x), "eta": self.eta(x), "kappa": self.kappa(x), "mu": self.mu(x),
+               "zeta0": self.zeta0(x), "zeta0_s": self.zeta0_s(x), "zeta1": self.zeta1(x),
+               "eta_bulk": self.eta_bulk(x)}
+        out.update(th.equation_of_state(al, x, mom, slopes, d, phi))
+        return out
+
     def at(self, delta_star) -> Coefficients:
         """All coefficients at one Delta*, with identification uncertainties: each solution's own, plus the
         moments' through the explicit moment dependence of zeta0_bar and the collision frequencies."""
@@ -265,7 +281,7 @@ class NormalSolutions:
         )
         if "a3" in mom:
             unc["a3"] = umom["a3"]
-        dense = th.dense_values(al, x, mom, d)
+        dense = th.dense_values(al, x, mom, d, extra=vals)
         return Coefficients(alpha=al, dim=d, delta_star=float(x), method=self.method, formulas=th.formulas,
                             a3=mom.get("a3", 0.0), theory=th.describe(), uncertainty=unc, **dense, **vals)
 
@@ -376,9 +392,20 @@ class Theory(abc.ABC):
         """Build the normal solutions (uncached; use :meth:`normal_solutions`)."""
 
     # --- dense gas: the dilute defaults ---------------------------------------------------------
-    def dense_values(self, alpha, x, moments: Mapping, dim) -> dict:
-        """phi, chi (contact value), z = p/(nT), eta_bulk (units of eta0) at Delta*: 0, 1, 1, 0 for a dilute gas."""
+    def dense_values(self, alpha, x, moments: Mapping, dim, extra: Mapping | None = None) -> dict:
+        """phi, chi (contact value), z = p/(nT), eta_bulk (units of eta0) at Delta*: 0, 1, 1, 0 for a dilute gas.
+        ``extra``: the other coefficients at that point (keys of :data:`STEADY_KEYS`), for a dense theory whose
+        bulk viscosity depends on them."""
         return {"phi": 0.0, "chi": 1.0, "z": 1.0, "eta_bulk": 0.0}
+
+    def equation_of_state(self, alpha, x, moments: Mapping, moment_slopes: Mapping, dim, phi=None) -> dict:
+        """The pressure and the density dependence the hydrodynamic equations need, at Delta* ``x`` with
+        moments and their slopes Delta* da_k/dDelta*: ``z`` = p/(nT), ``p_n`` = (1/T) dp/dn at fixed T,
+        ``p_T`` = (1/n) dp/dT at fixed n, ``zeta0_n`` = (n/zeta0) dzeta0/dn at fixed T.  ``phi`` overrides the
+        theory's packing fraction (dense theories).  A dilute gas: p = nT and zeta0 proportional to n, all 1."""
+        one = 1.0 + 0.0 * np.asarray(x, dtype=float)
+        one = float(one) if np.ndim(one) == 0 else one
+        return {"z": one, "p_n": one, "p_T": one, "zeta0_n": one}
 
     # --- shared: the total slope of the cooling rate --------------------------------------------
     def zeta0_bar_slope(self, alpha, x, moments: Mapping, moment_slopes: Mapping, dim):
@@ -473,7 +500,7 @@ class Theory(abc.ABC):
         if alpha == 1.0:
             mom = {k: 0.0 for k in names}
         vals = self.steady_coefficients(alpha, dim, float(x), mom, {k: x * slopes[k] for k in names})
-        dense = self.dense_values(alpha, float(x), mom, dim)
+        dense = self.dense_values(alpha, float(x), mom, dim, extra=vals)
         return SteadyState(alpha=alpha, dim=dim, delta_star=float(x), a2=float(mom["a2"]),
                            a2_slope=float(slopes["a2"]), a3=float(mom.get("a3", 0.0)), method=method,
                            formulas=self.formulas, theory=self.describe(), uncertainty=unc,

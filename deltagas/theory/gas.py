@@ -141,6 +141,33 @@ def z_carnahan_starling(phi):
     return (1 + phi + phi**2 - phi**3) / (1 - phi) ** 3
 
 
+def chi_log_slope_henderson(phi):
+    """phi d ln chi / d phi of the Henderson contact value: phi [2/(1 - phi) - (7/16)/(1 - 7 phi/16)]."""
+    phi = np.asarray(phi, dtype=float)
+    return phi * (2.0 / (1.0 - phi) - (7.0 / 16.0) / (1.0 - 7.0 * phi / 16.0))
+
+
+def chi_log_slope_carnahan_starling(phi):
+    """phi d ln chi / d phi of the Carnahan-Starling contact value: phi [3/(1 - phi) - (1/2)/(1 - phi/2)]."""
+    phi = np.asarray(phi, dtype=float)
+    return phi * (3.0 / (1.0 - phi) - 0.5 / (1.0 - 0.5 * phi))
+
+
+def chi_log_slope_eos(phi, dim):
+    """phi d ln chi / d phi of :func:`chi_eos` (Henderson for d = 2, Carnahan-Starling for d = 3)."""
+    return chi_log_slope_henderson(phi) if check_dim(dim) == 2 else chi_log_slope_carnahan_starling(phi)
+
+
+def particle_volume(dim: int, sigma: float = 1.0) -> float:
+    """Volume (area) of one sphere (disk) of diameter sigma: pi^(d/2) (sigma/2)^d / Gamma(d/2 + 1)."""
+    return math.pi ** (dim / 2) / math.gamma(dim / 2 + 1) * (sigma / 2) ** dim
+
+
+def packing_fraction(density, sigma=1.0, dim: int = 2):
+    """phi = n times :func:`particle_volume` (the fraction of space the particles fill)."""
+    return np.asarray(density, dtype=float) * particle_volume(check_dim(dim), sigma)
+
+
 def chi_eos(phi, dim):
     """chi(phi) of the standard equation of state: Henderson (d = 2), Carnahan-Starling (d = 3)."""
     return chi_henderson(phi) if check_dim(dim) == 2 else chi_carnahan_starling(phi)

@@ -85,15 +85,7 @@ def derive(quantity: str, dim: int | None = None):
     S1, S2b = S2(sq["1"]), S2(sq["2"])
 
     def moment(F):
-        tot = 0
-        for (p1, p2, pr, ps, pg, px, pD, pa, pa2), coef in (F * s).terms():
-            if p1 % 2 or p2 % 2 or ps % 2:
-                continue
-            w = dom.to_sympy(coef) * _gauss(p1) * _gauss(p2) * _rmom(pr, d) * D**pD * al**pa * a2**pa2
-            ang = sp.Poly(sp.expand(x**px * (1 - x**2) ** (ps // 2)), x)
-            for (k,), c in ang.terms():
-                tot += w * c * _beta_eg(k, pg, d)
-        return sp.expand(tot)
+        return frame_moment(F * s, d, dom, gens)
 
     if quantity == "zeta0":
         F0, F1 = sq["1p"] - sq["1"], (sq["1p"] - sq["1"]) * (S1 + S2b)
@@ -122,6 +114,26 @@ def derive(quantity: str, dim: int | None = None):
         F0, F1 = d4 * S2b, d4 * S1 * S2b
         f = sp.Integer(1)
     return sp.simplify(f * moment(F0)), sp.simplify(f * moment(F1))
+
+
+def frame_moment(F, d, dom, gens):
+    """E over the Maxwellian pair and int dsigma Theta over the collision hemisphere of a polynomial ``F`` in
+    the frame variables (x1, x2, R, st, g, x) followed by parameter symbols (``gens``), divided by
+    pi^((d-1)/2)/Gamma(d/2) (the method of the module docstring; no weight |g . sigma| is implied)."""
+    x = gens[5]
+    params = gens[6:]
+    tot = 0
+    for mon, coef in F.terms():
+        p1, p2, pr, ps, pg, px = mon[:6]
+        if p1 % 2 or p2 % 2 or ps % 2:
+            continue
+        w = dom.to_sympy(coef) * _gauss(p1) * _gauss(p2) * _rmom(pr, d)
+        for sym, pw in zip(params, mon[6:]):
+            w *= sym**pw
+        ang = sp.Poly(sp.expand(x**px * (1 - x**2) ** (ps // 2)), x)
+        for (k,), c in ang.terms():
+            tot += w * c * _beta_eg(k, pg, d)
+    return sp.expand(tot)
 
 
 def _gauss(p):
