@@ -71,10 +71,10 @@ class ResultMixin:
     def to_json(self, **kw) -> str:
         return json.dumps(self.as_dict(), **({"indent": 2} | kw))
 
-    def table(self) -> str:
+    def table(self, keys=None) -> str:
         d = self.as_dict()
         unc = d.get("uncertainty") or {}
-        keys = self._table_keys or [k for k in d if k != "uncertainty"]
+        keys = keys or self._table_keys or [k for k in d if k != "uncertainty"]
         width = max(len(k) for k in keys)
         lines = []
         for k in keys:

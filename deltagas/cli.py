@@ -26,21 +26,47 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def add_theory_arguments(p):
-    """``--theory NAME`` and ``--formulas SET``: the theory object of a subcommand (:func:`theory_from_args`)."""
+def add_theory_arguments(p, phi=True):
+    """``--theory NAME``, ``--formulas SET`` and (``phi=True``) ``--phi F``, ``--chi``: the theory object of a
+    subcommand (:func:`theory_from_args`)."""
     from .theory import THEORIES
 
-    p.add_argument("--theory", default="first-sonine", choices=tuple(THEORIES),
-                   help="theory of the coefficients (default first-sonine, the seed's)")
+    p.add_argument("--theory", default=None, choices=tuple(THEORIES),
+                   help="theory of the coefficients (default first-sonine, the seed's; enskog when --phi > 0)")
     p.add_argument("--formulas", default=config.DEFAULT_FORMULAS, choices=config.FORMULA_SETS,
                    help="closed forms: verified (default) or exactly as printed in the seed")
+    if phi:
+        p.add_argument("--phi", type=float, default=0.0,
+                       help="packing fraction of the state (default 0: the dilute theory; > 0: the Enskog theory)")
+        p.add_argument("--chi", default=None,
+                       help="pair correlation at contact for --phi: eos (default: Henderson for d = 2, "
+                            "Carnahan-Starling for d = 3), henderson, carnahan-starling, or a number")
+
+
+def _chi_option(text):
+    if text is None:
+        return None
+    try:
+        return float(text)
+    except ValueError:
+        return text
 
 
 def theory_from_args(args):
-    """The theory object meant by ``--theory`` and ``--formulas`` (one object, built at the edge)."""
+    """The theory object meant by ``--theory``, ``--formulas``, ``--phi`` and ``--chi`` (one object, built at the
+    edge): ``--phi`` > 0 without ``--theory`` means the Enskog theory; a theory without a packing fraction
+    refuses ``--phi``."""
     from .theory import make_theory
 
-    return make_theory(args.theory, formulas=args.formulas)
+    phi = getattr(args, "phi", 0.0) or 0.0
+    chi = _chi_option(getattr(args, "chi", None))
+    name = args.theory or ("enskog" if phi or chi is not None else "first-sonine")
+    opts = {"formulas": args.formulas}
+    if phi:
+        opts["phi"] = phi
+    if chi is not None:
+        opts["chi"] = chi
+    return make_theory(name, **opts)
 
 
 def _add_common(p, formulas=True, dim=True):

@@ -13,6 +13,11 @@ with E = (d/2) rho theta + rho |u|^2/2, tau = eta [grad u + grad u^T - (2/d) div
 - mu grad rho and zeta = zeta^(0) + zeta_1 div u.  State arrays U have shape (4, *grid): rho, rho u_x,
 rho u_y, E (velocity components out of the plane of the grid stay zero, also for d = 3).
 
+A dense gas (the Enskog theory, docs/enskog.md) keeps E = (d/2) rho theta + rho |u|^2/2 (hard particles have
+no potential energy) but has p = rho theta Z(rho, theta), a bulk viscosity in tau and the sound speed
+c^2 = theta [p_n + (2/d) Z p_T]: :func:`inviscid_divergence` then takes an ``eos`` and reconstructs theta
+instead of p.
+
 Spatial discretisation: cell averages; MUSCL reconstruction of (rho, u_n, u_t, p) with a slope limiter
 (positivity fallback to first order in a cell whose reconstruction would make rho or p <= 0), HLLC
 (default) or Rusanov interface fluxes for the inviscid part, compact central differences (second order) for
@@ -83,15 +88,26 @@ def _euler_flux(rho, un, ut, p, E):
     return m, m * un + p, m * ut, (E + p) * un
 
 
-def hllc(L, R, gamma):
-    """HLLC flux (Toro) for states (rho, u_n, u_t, p); returns (mass, normal momentum, tangential
-    momentum, energy).  Wave speeds: Davis estimates S_L = min(u_L - c_L, u_R - c_R), S_R = max(...)."""
+def _ideal(L, R, gamma):
+    """(rho, u_n, u_t, p, E, c) of both states of an ideal gas p = (gamma - 1) (E - rho u^2/2)."""
     rl, ul, vl, pl = L
     rr, ur, vr, pr = R
     el = pl / (gamma - 1.0) + 0.5 * rl * (ul * ul + vl * vl)
     er = pr / (gamma - 1.0) + 0.5 * rr * (ur * ur + vr * vr)
-    cl = np.sqrt(gamma * pl / rl)
-    cr = np.sqrt(gamma * pr / rr)
+    return (rl, ul, vl, pl, el, np.sqrt(gamma * pl / rl)), (rr, ur, vr, pr, er, np.sqrt(gamma * pr / rr))
+
+
+def hllc(L, R, gamma):
+    """HLLC flux (Toro) for ideal-gas states (rho, u_n, u_t, p); see :func:`hllc_states`."""
+    return hllc_states(*_ideal(L, R, gamma))
+
+
+def hllc_states(L, R):
+    """HLLC flux (Toro) for full states (rho, u_n, u_t, p, E, c) of any equation of state; returns (mass,
+    normal momentum, tangential momentum, energy).  Wave speeds: Davis estimates S_L = min(u_L - c_L,
+    u_R - c_R), S_R = max(...)."""
+    rl, ul, vl, pl, el, cl = L
+    rr, ur, vr, pr, er, cr = R
     sl = np.minimum(ul - cl, ur - cr)
     sr = np.maximum(ul + cl, ur + cr)
     ml = rl * (sl - ul)
@@ -118,12 +134,15 @@ def hllc(L, R, gamma):
 
 
 def rusanov(L, R, gamma):
-    """Local Lax-Friedrichs flux with the largest |u_n| + c of the two states."""
-    rl, ul, vl, pl = L
-    rr, ur, vr, pr = R
-    el = pl / (gamma - 1.0) + 0.5 * rl * (ul * ul + vl * vl)
-    er = pr / (gamma - 1.0) + 0.5 * rr * (ur * ur + vr * vr)
-    a = np.maximum(np.abs(ul) + np.sqrt(gamma * pl / rl), np.abs(ur) + np.sqrt(gamma * pr / rr))
+    """Local Lax-Friedrichs flux for ideal-gas states (rho, u_n, u_t, p); see :func:`rusanov_states`."""
+    return rusanov_states(*_ideal(L, R, gamma))
+
+
+def rusanov_states(L, R):
+    """Local Lax-Friedrichs flux with the largest |u_n| + c of two full states (rho, u_n, u_t, p, E, c)."""
+    rl, ul, vl, pl, el, cl = L
+    rr, ur, vr, pr, er, cr = R
+    a = np.maximum(np.abs(ul) + cl, np.abs(ur) + cr)
     fl = _euler_flux(rl, ul, vl, pl, el)
     fr = _euler_flux(rr, ur, vr, pr, er)
     ul_c = (rl, rl * ul, rl * vl, el)
@@ -131,15 +150,29 @@ def rusanov(L, R, gamma):
     return [0.5 * (fl[k] + fr[k]) - 0.5 * a * (ur_c[k] - ul_c[k]) for k in range(4)]
 
 
-def inviscid_divergence(rho, ux, uy, p, h, dim, limiter, riemann):
-    """-div F_inviscid (shape (4, *grid)) by MUSCL + HLLC/Rusanov along every axis of the grid."""
+def inviscid_divergence(rho, ux, uy, p, h, dim, limiter, riemann, eos=None, theta=None):
+    """-div F_inviscid (shape (4, *grid)) by MUSCL + HLLC/Rusanov along every axis of the grid.
+
+    ``eos`` (a dense gas): an object whose ``state(rho, theta)`` gives (p, c); then
+    (rho, u_n, u_t, theta) are reconstructed (``theta`` the cell temperatures) and p, E, c follow at the faces.
+    Without it the gas is ideal with gamma = (d+2)/d and (rho, u_n, u_t, p) are reconstructed."""
     gamma = (dim + 2.0) / dim
     solver = hllc if riemann == "hllc" else rusanov
+    solver_states = hllc_states if riemann == "hllc" else rusanov_states
     out = np.zeros((4,) + rho.shape)
     for axis, hx in enumerate(h):
         un, ut = (ux, uy) if axis == 0 else (uy, ux)
-        L, R = reconstruct((rho, un, ut, p), axis, limiter)
-        fm, fn, ft, fe = solver(L, R, gamma)
+        if eos is None:
+            L, R = reconstruct((rho, un, ut, p), axis, limiter)
+            fm, fn, ft, fe = solver(L, R, gamma)
+        else:
+            L, R = reconstruct((rho, un, ut, theta), axis, limiter)
+            full = []
+            for r, u, v, th in (L, R):
+                e = 0.5 * dim * r * th + 0.5 * r * (u * u + v * v)
+                pr, c = eos.state(r, th)
+                full.append((r, u, v, pr, e, c))
+            fm, fn, ft, fe = solver_states(*full)
         fx, fy = (fn, ft) if axis == 0 else (ft, fn)
         for k, f in enumerate((fm, fx, fy, fe)):
             out[k] -= (f - np.roll(f, 1, axis)) / hx
@@ -155,8 +188,9 @@ def _face(q, axis):
     return 0.5 * (q + np.roll(q, -1, axis))
 
 
-def dissipative_divergence(rho, ux, uy, theta, eta, kappa, mu, h, dim):
-    """-div of the Navier-Stokes fluxes (2.26), (2.27): viscous stress and heat flux, second order."""
+def dissipative_divergence(rho, ux, uy, theta, eta, kappa, mu, h, dim, eta_bulk=None):
+    """-div of the Navier-Stokes fluxes (2.26), (2.27): viscous stress and heat flux, second order;
+    ``eta_bulk`` adds the bulk-viscous stress eta_b div u I of a dense gas."""
     out = np.zeros((4,) + rho.shape)
     ndim = len(h)
     # cell-centred transverse derivatives (needed only in 2-D)
@@ -168,6 +202,7 @@ def dissipative_divergence(rho, ux, uy, theta, eta, kappa, mu, h, dim):
             return (np.roll(q, -1, axis) - q) / hx
 
         ef, kf, mf = _face(eta, axis), _face(kappa, axis), _face(mu, axis)
+        bf = None if eta_bulk is None else _face(eta_bulk, axis)
         uxf, uyf = _face(ux, axis), _face(uy, axis)
         if axis == 0:
             d_ux_x, d_uy_x = grad(ux), grad(uy)
@@ -177,6 +212,8 @@ def dissipative_divergence(rho, ux, uy, theta, eta, kappa, mu, h, dim):
                 d_ux_y = d_uy_y = 0.0
             div = d_ux_x + d_uy_y
             t_nn = ef * (2.0 * d_ux_x - (2.0 / dim) * div)  # tau_xx
+            if bf is not None:
+                t_nn = t_nn + bf * div
             t_tn = ef * (d_uy_x + d_ux_y)  # tau_xy
             fx, fy = -t_nn, -t_tn
             work = t_nn * uxf + t_tn * uyf
@@ -185,6 +222,8 @@ def dissipative_divergence(rho, ux, uy, theta, eta, kappa, mu, h, dim):
             d_ux_x, d_uy_x = _face(dux_dx, 1), _face(duy_dx, 1)
             div = d_ux_x + d_uy_y
             t_nn = ef * (2.0 * d_uy_y - (2.0 / dim) * div)  # tau_yy
+            if bf is not None:
+                t_nn = t_nn + bf * div
             t_tn = ef * (d_ux_y + d_uy_x)  # tau_yx
             fx, fy = -t_tn, -t_nn
             work = t_tn * uxf + t_nn * uyf

@@ -16,6 +16,11 @@ control, is T d zeta^(0)/dT = n sigma^(d-1) v0 [zeta0_bar/2 - (Delta*/2) d zeta0
 Delta*-derivative taken along a2(Delta*) (reading R3 of docs/seed-readings.md).  Since zeta^(0) is
 proportional to n, n d zeta^(0)/dn = zeta^(0): zero at the homogeneous steady state.
 
+A dense theory (``theory.is_dense``, the Enskog theory of docs/enskog.md) is evaluated at the *local* packing
+fraction phi = n pi^(d/2) (sigma/2)^d / Gamma(d/2+1) of every point (its normal solutions give the coefficients
+at any phi, :meth:`~deltagas.theory.NormalSolutions.local`); it adds the bulk viscosity eta_b and the
+equation of state p = n T Z (``z``, ``p_n``, ``p_T`` of :class:`ClosureValues`).  A dilute theory ignores n.
+
 Where the closure is trusted
 ----------------------------
 The normal solutions are identified to round-off on the cooling branch (Delta* < Delta*_st, a gas
@@ -54,7 +59,7 @@ from .._validation import check_positive
 from .._version import __version__
 from ..model import DeltaModel
 from ..theory import Theory, conductivity_unit, eta0, kappa0, resolve_theory, viscosity_unit  # noqa: F401
-from ..theory.gas import mean_free_path
+from ..theory.gas import mean_free_path, packing_fraction
 
 OUT_OF_RANGE_POLICIES = ("error", "warn")
 
@@ -152,7 +157,8 @@ class ClosureValues(ResultMixin):
     ``eta`` (shear viscosity), ``kappa`` (thermal conductivity), ``mu`` (diffusive heat conductivity,
     J_q = -kappa grad T - mu grad n), ``zeta0`` (zeroth-order cooling rate, negative = heating),
     ``T_dzeta0_dT`` (T d zeta^(0)/dT at fixed n), ``zeta1`` (Euler coefficient of (3.1), dimensionless),
-    ``delta_star`` (the local Delta*)."""
+    ``delta_star`` (the local Delta*); ``eta_bulk`` (bulk viscosity), ``pressure`` (n T Z), ``z`` = p/(nT),
+    ``p_n`` = (1/T) dp/dn and ``p_T`` = (1/n) dp/dT (1, 1, 1 and 0 for a dilute theory)."""
 
     delta_star: np.ndarray
     eta: np.ndarray
@@ -161,6 +167,11 @@ class ClosureValues(ResultMixin):
     zeta0: np.ndarray
     T_dzeta0_dT: np.ndarray
     zeta1: np.ndarray
+    eta_bulk: np.ndarray = 0.0
+    pressure: np.ndarray = 0.0
+    z: np.ndarray = 1.0
+    p_n: np.ndarray = 1.0
+    p_T: np.ndarray = 1.0
     version: str = __version__
 
 
@@ -265,22 +276,20 @@ class Closure:
         return bad
 
     # --- reduced values -------------------------------------------------------------------------
-    def reduced(self, delta_star, check: bool = True, where: str = "") -> dict:
+    def reduced(self, delta_star, check: bool = True, where: str = "", phi=None) -> dict:
         """Reduced coefficients at Delta* (array): a2, eta (eta_bar), kappa, mu (mu_bar), zeta0 (zeta0_bar),
-        zeta0_s (Delta* d zeta0_bar/d Delta* along a2), zeta1."""
+        zeta0_s (Delta* d zeta0_bar/d Delta* along a2), zeta1, eta_bulk, and the equation of state z, p_n, p_T,
+        zeta0_n (:meth:`~deltagas.theory.NormalSolutions.local`); ``phi``: the local packing fraction (dense
+        theories; default the theory's)."""
         x = np.asarray(delta_star, dtype=float)
         if check:
             self.check(x, where)
-        s = self.solutions
-        return {
-            "a2": s.a2(x),
-            "eta": s.eta(x),
-            "kappa": s.kappa(x),
-            "mu": s.mu(x),
-            "zeta0": s.zeta0(x),  # (ap1.13), (2.34)
-            "zeta0_s": s.zeta0_s(x),  # total slope, reading R3
-            "zeta1": s.zeta1(x),  # (ap3.4)
-        }
+        return self.solutions.local(x, phi)  # (ap1.13), (2.34), the total slope (reading R3), (ap3.4)
+
+    @property
+    def is_dense(self) -> bool:
+        """Whether the coefficients depend on the local density (a dense theory)."""
+        return bool(self.theory.is_dense)
 
     # --- dimensional values ---------------------------------------------------------------------
     def __call__(self, density, temperature, check: bool = True) -> ClosureValues:
@@ -294,7 +303,8 @@ class Closure:
         n, T = np.broadcast_arrays(n, T)
         m, sig, d = self.model.mass, self.model.sigma, self.model.dim
         x = self.model.delta_star(T)
-        r = self.reduced(x, check)
+        phi = packing_fraction(n, sig, d) if self.is_dense else None
+        r = self.reduced(x, check, phi=phi)
         v0 = np.sqrt(2.0 * T / m)
         e0 = eta0(T, m, sig, d)  # (2.32)
         k0 = kappa0(T, m, sig, d)  # (2.33)
@@ -307,4 +317,6 @@ class Closure:
             zeta0=nu * r["zeta0"],  # (2.34)
             T_dzeta0_dT=nu * (0.5 * r["zeta0"] - 0.5 * r["zeta0_s"]),
             zeta1=r["zeta1"],  # (3.1)
+            eta_bulk=r["eta_bulk"] * e0,  # (E.31) of docs/enskog.md
+            pressure=n * T * r["z"], z=r["z"], p_n=r["p_n"], p_T=r["p_T"],  # (E.4), (E.5)
         )

@@ -14,17 +14,21 @@ Linearising (2.17)-(2.19) with (2.26), (2.27) and (3.1) about n = n_H, u = 0, T 
   M          (2/d) c_kappa mu_bar                   density -> temperature coupling, (2/(n d)) mu k^2
   b          2/d + zeta_1                           pressure work plus the Euler term (3.1)
   z_T        (T/nu) d zeta^(0)/dT = -(Delta*/2) d zeta0_bar/d Delta*   (total derivative, reading R3)
-  z_n        (n/nu) d zeta^(0)/dn = zeta0_bar(Delta*_st) = 0
+  z_n        (n/nu) d zeta^(0)/dn = e_n zeta0_bar(Delta*_st) = 0   (e_n = n dln zeta^(0)/dn, 1 when dilute)
+  p_n, p_T   (1/T) dp/dn, (1/n) dp/dT of the theory's equation of state (1, 1 for p = nT)
+  nu_b       c_eta eta_b_bar                        kinematic bulk viscosity (0 in the dilute theory)
   =========  =====================================  ===================================================
 
 * transverse (shear) modes, d-1 of them: lambda = -nu_s k^2, i.e. -eta k^2/(m n_H) exactly;
 * longitudinal modes (delta n, delta u_par, delta T), lambda v = L(k) v with
 
       L(k) = [[ 0,          -i k,              0                 ],
-              [ -i k/2,     -nu_l k^2,         -i k/2            ],
+              [ -i k p_n/2, -nu_l k^2,         -i k p_T/2        ],
               [ -M k^2-z_n, -i k b,            -D k^2 - z_T      ]]
 
-  (the 1/2 is T/(m v0^2); z_n = 0 at the steady state and is kept only for the bookkeeping).
+  (the 1/2 is T/(m v0^2); z_n = 0 at the steady state and is kept only for the bookkeeping), with
+  nu_l = 2 (d-1)/d nu_s + nu_b and b = 2 Z/d + zeta_1 (Z = p/(nT)): a dense theory (docs/enskog.md) enters
+  through its equation of state, its bulk viscosity and its coefficients, nothing else changes.
 
 Two sound modes and a heat mode.  Because the temperature of the steady state is restored at the rate
 z_T > 0, the heat mode is gapped (lambda -> -z_T at k -> 0) and, for k << z_T, sound is *isothermal*
@@ -90,6 +94,12 @@ class ReferenceState(ResultMixin):
     formulas: str
     mean_free_path: float = 0.0  # elastic Boltzmann mean free path in units of l
     theory: dict = field(default_factory=dict)
+    z: float = 1.0  # p / (n T)
+    p_n: float = 1.0  # (1/T) dp/dn at fixed T
+    p_T: float = 1.0  # (1/n) dp/dT at fixed n
+    eta_bulk: float = 0.0  # bulk viscosity in eta0 units
+    nu_b: float = 0.0  # c_eta eta_bulk
+    phi: float = 0.0
     version: str = __version__
 
     _table_keys = ("alpha", "dim", "delta_star", "a2", "eta_bar", "kappa_bar", "mu_bar", "zeta1", "zeta0_bar",
@@ -104,13 +114,14 @@ class ReferenceState(ResultMixin):
         heat -z_T - (D - b/(2 z_T)) k^2.  alpha = 1: sound +-i c_s k - Gamma k^2 with
         Gamma = [nu_l + D b/(1+b)]/2, heat -D k^2/(1+b)  (= -chi k^2, chi = kappa/(n c_p)).
         """
+        pb = self.p_T * self.b
         if self.z_T > 0:
-            g = 0.5 * (self.nu_l + self.b / (2.0 * self.z_T))
+            g = 0.5 * (self.nu_l + pb / (2.0 * self.z_T))
             return {"sound_speed": self.c_isothermal, "sound_damping": g, "heat_gap": self.z_T,
-                    "heat_k2": self.D - self.b / (2.0 * self.z_T), "shear_k2": self.nu_s}
-        g = 0.5 * (self.nu_l + self.D * self.b / (1.0 + self.b))
+                    "heat_k2": self.D - pb / (2.0 * self.z_T), "shear_k2": self.nu_s}
+        g = 0.5 * (self.nu_l + self.D * pb / (self.p_n + pb))
         return {"sound_speed": self.c_adiabatic, "sound_damping": g, "heat_gap": 0.0,
-                "heat_k2": self.D / (1.0 + self.b), "shear_k2": self.nu_s}
+                "heat_k2": self.D * self.p_n / (self.p_n + pb), "shear_k2": self.nu_s}
 
 
 def _steady_values(theory, alpha, dim, method, sols=None):
@@ -122,12 +133,13 @@ def _steady_values(theory, alpha, dim, method, sols=None):
         slopes = ({k: float(v) for k, v in sols.moment_slopes_at(x).items()} if x > 0
                   else {k: 0.0 for k in mom})
         vals = dict(eta=float(sols.eta(x)), kappa=float(sols.kappa(x)), mu=float(sols.mu(x)),
-                    zeta1=float(sols.zeta1(x)))
+                    zeta1=float(sols.zeta1(x)), eta_bulk=float(sols.eta_bulk(x)))
         return x, mom, slopes, vals
     st = theory.steady_state(alpha, dim, "closed")
     x = st.delta_star
     slopes = {k: v * x for k, v in st.moment_slopes.items()}
-    return x, dict(st.moments), slopes, dict(eta=st.eta, kappa=st.kappa, mu=st.mu, zeta1=st.zeta1)
+    return x, dict(st.moments), slopes, dict(eta=st.eta, kappa=st.kappa, mu=st.mu, zeta1=st.zeta1,
+                                             eta_bulk=st.eta_bulk)
 
 
 def reference_state(alpha, dim: int = 2, formulas: str | None = None, method: str = "normal",
@@ -149,18 +161,23 @@ def reference_state(alpha, dim: int = 2, formulas: str | None = None, method: st
     x, mom, slopes, v = _steady_values(th, alpha, dim, method, solutions)
     z0 = float(th.zeta0_bar(alpha, x, mom, dim))
     z0s = float(th.zeta0_bar_slope(alpha, x, mom, slopes, dim))  # total slope, reading R3
+    eos = {k: float(w) for k, w in th.equation_of_state(alpha, x, mom, slopes, dim).items()}
     ce, ck = viscosity_unit(dim), conductivity_unit(dim)
     nu_s = ce * v["eta"]
-    b = 2.0 / dim + v["zeta1"]
+    nu_b = ce * v["eta_bulk"]
+    b = 2.0 * eos["z"] / dim + v["zeta1"]  # pressure work p div u / (n T) and the Euler term (3.1)
+    pn, pT = eos["p_n"], eos["p_T"]
     return ReferenceState(
         alpha=alpha, dim=dim, delta_star=float(x), a2=mom["a2"], eta_bar=v["eta"], kappa_bar=v["kappa"],
         mu_bar=v["mu"], zeta1=v["zeta1"], zeta0_bar=z0,
-        z_n=z0,  # n d zeta^(0)/dn = zeta^(0): zeta^(0) is proportional to n (2.34)
+        z_n=eos["zeta0_n"] * z0,  # n d zeta^(0)/dn: zeta^(0) is proportional to n (2.34) (times chi(n) if dense)
         z_T=0.5 * z0 - 0.5 * z0s,  # T d/dT of n sigma^(d-1) v0(T) zeta0_bar(Delta*(T)), Delta* ~ T^(-1/2)
-        nu_s=nu_s, nu_l=2.0 * (dim - 1) / dim * nu_s,  # (2.26): div of the traceless stress
+        nu_s=nu_s, nu_l=2.0 * (dim - 1) / dim * nu_s + nu_b,  # (2.26): div of the traceless stress, bulk
         D=2.0 / dim * ck * v["kappa"], M=2.0 / dim * ck * v["mu"], b=b,  # (2.19) with (2.27), (3.1)
-        c_isothermal=math.sqrt(0.5), c_adiabatic=math.sqrt(0.5 * (1.0 + b)),
+        c_isothermal=math.sqrt(0.5 * pn), c_adiabatic=math.sqrt(0.5 * (pn + pT * b)),
         method=method, formulas=th.formulas, mean_free_path=mean_free_path_ratio(dim), theory=th.describe(),
+        z=eos["z"], p_n=pn, p_T=pT, eta_bulk=v["eta_bulk"], nu_b=nu_b,
+        phi=float(th.dense_values(alpha, x, mom, dim).get("phi", 0.0)),
     )
 
 
@@ -171,7 +188,7 @@ def longitudinal_matrix(k: float, ref: ReferenceState) -> np.ndarray:
     ik = 1j * k
     return np.array([
         [0.0, -ik, 0.0],  # (2.17)
-        [-0.5 * ik, -ref.nu_l * k * k, -0.5 * ik],  # (2.18) with (2.26)
+        [-0.5 * ik * ref.p_n, -ref.nu_l * k * k, -0.5 * ik * ref.p_T],  # (2.18) with (2.26), p(n, T)
         [-ref.M * k * k - ref.z_n, -ik * ref.b, -ref.D * k * k - ref.z_T],  # (2.19), (2.27), (3.1)
     ], dtype=complex)
 
@@ -188,10 +205,10 @@ def full_matrix(kvec, ref: ReferenceState) -> np.ndarray:
     iu = slice(1, d + 1)
     # continuity: lambda dn = -i k.du
     A[0, iu] = -1j * kv
-    # momentum: lambda du_a = -(i k_a/2)(dn + dT) - nu_s [k^2 du_a + (1 - 2/d) k_a (k.du)]
-    A[iu, 0] = -0.5j * kv
-    A[iu, d + 1] = -0.5j * kv
-    A[iu, iu] = -ref.nu_s * (k2 * np.eye(d) + (1.0 - 2.0 / d) * np.outer(kv, kv))
+    # momentum: lambda du_a = -(i k_a/2)(p_n dn + p_T dT) - nu_s [k^2 du_a + (1 - 2/d) k_a (k.du)] - nu_b k_a (k.du)
+    A[iu, 0] = -0.5j * kv * ref.p_n
+    A[iu, d + 1] = -0.5j * kv * ref.p_T
+    A[iu, iu] = -ref.nu_s * (k2 * np.eye(d) + (1.0 - 2.0 / d) * np.outer(kv, kv)) - ref.nu_b * np.outer(kv, kv)
     # temperature: lambda dT = -i b k.du - D k^2 dT - M k^2 dn - z_T dT - z_n dn
     A[d + 1, iu] = -1j * ref.b * kv
     A[d + 1, d + 1] = -ref.D * k2 - ref.z_T

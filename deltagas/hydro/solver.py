@@ -178,9 +178,10 @@ _SCHEMA = {
         "formulas": (_v_formulas, None),
         "method": (_choice(("robust", "paper")), "robust"),
         "theory": (_v_theory, "first-sonine"),
+        "phi": (_v_float(nonneg=True), 0.0),
     },
     "state": {
-        "density": (_v_float(positive=True), 1.0),
+        "density": (_v_float(positive=True), None),
         "temperature": (_v_temperature, "steady"),
     },
     "domain": {
@@ -298,6 +299,23 @@ def validate_config(raw: dict) -> dict:
         cw["velocity"] = (list(cw["velocity"]) + [0.0])[:2]
         clean.append(cw)
     out["initial"]["waves"] = clean
+    m, st = out["model"], out["state"]
+    if not m["phi"] < 1.0:
+        raise ValueError(f"model.phi: must be a packing fraction in [0, 1), got {m['phi']!r}")
+    if m["phi"] > 0.0:
+        if m["theory"] == "first-sonine":
+            raise ValueError("model.phi: the first-sonine theory is dilute; use model.theory = \"enskog\" for a "
+                             "packing fraction > 0")
+        from ..theory.gas import particle_volume
+
+        n_phi = m["phi"] / particle_volume(m["dim"], m["sigma"])
+        if st["density"] is None:
+            st["density"] = n_phi
+        elif abs(st["density"] / n_phi - 1.0) > 1e-9:
+            raise ValueError(f"state.density: {st['density']:g} contradicts model.phi = {m['phi']:g} "
+                             f"(which means n = {n_phi:.10g} sigma^-{m['dim']}); give one of them")
+    elif st["density"] is None:
+        st["density"] = 1.0
     t = out["time"]
     if t["output_every"] is None:
         t["output_every"] = t["t_end"] / 10.0
@@ -346,6 +364,21 @@ class Units:
 
 
 # ====================================================================================== solver
+class _DenseEOS:
+    """p = rho theta Z(phi_H rho, Delta*(theta)) and c^2 = theta [p_n + (2/d) Z p_T] in the solver's units, from
+    the closure's theory at any (rho, theta) (the face states of the Riemann solver)."""
+
+    def __init__(self, solver):
+        self.s = solver
+
+    def state(self, rho, theta):
+        """(p, c) at the states (rho, theta)."""
+        s = self.s
+        x = s.units.delta_star / np.sqrt(2.0 * theta)
+        e = s.closure.reduced(x, check=False, phi=s.phi * rho)
+        return rho * theta * e["z"], np.sqrt(theta * (e["p_n"] + 2.0 / s.dim * e["z"] * e["p_T"]))
+
+
 @dataclass
 class RunResult:
     """What a run produced: time series, final fields (dimensional), fits of the probes, file paths."""
@@ -380,9 +413,12 @@ class HydroSolver:
         m, st, dom, num = c["model"], c["state"], c["domain"], c["numerics"]
         self.dim = int(m["dim"])
         self.model = DeltaModel(m["alpha"], m["delta"], self.dim, m["sigma"], m["mass"])
-        self.theory = make_theory(m["theory"], formulas=m["formulas"])
+        opts = {"phi": m["phi"]} if m["phi"] > 0 else {}
+        self.theory = make_theory(m["theory"], formulas=m["formulas"], **opts)
+        self.phi = float(m["phi"])  # packing fraction of n_H (dense theories: the local one is phi n/n_H)
         self.closure = Closure(self.model, method=m["method"], tolerance=num["closure_tolerance"],
                                out_of_range=num["out_of_range"], theory=self.theory)
+        self._eos = _DenseEOS(self) if self.closure.is_dense else None
         # reference temperature
         if st["temperature"] == "steady":
             T_ref = self.closure.steady_temperature
@@ -517,8 +553,10 @@ class HydroSolver:
             i = np.unravel_index(int(np.argmax(np.where(bad, np.abs(x - self.closure.delta_star_st), -1))),
                                  x.shape)
             self.closure.check(x, where=f" at t = {t:.6g} tau, {self._where(i)} (T/T_ref = {T2[i]:.4g})")
-        r = self.closure.reduced(x, check=False)
+        r = self.closure.reduced(x, check=False, phi=self.phi * rho if self.closure.is_dense else None)
         return {
+            "z": r["z"], "p_n": r["p_n"], "p_T": r["p_T"],  # the equation of state (E.4)-(E.5), 1 if dilute
+            "eta_bulk": self.ce * r["eta_bulk"] * sq if self.closure.is_dense else None,  # (E.31)
             "eta": self.ce * r["eta"] * sq,  # (2.31)-(2.32)
             "kappa": self.ck * r["kappa"] * sq,  # (2.31), (2.33)
             "mu": theta * self.ck * sq * r["mu"] / rho,  # (2.31): mu = T kappa0 mu_bar / n
@@ -545,23 +583,27 @@ class HydroSolver:
     def rhs(self, U, t, stage=1):
         rho, ux, uy, theta = self._check_state(U, t, stage)
         co = self._coefficients(rho, theta, t)
-        p = rho * theta
-        dU = _fv.inviscid_divergence(rho, ux, uy, p, self.h, self.dim, self.limiter, self.riemann)
-        dU += _fv.dissipative_divergence(rho, ux, uy, theta, co["eta"], co["kappa"], co["mu"], self.h, self.dim)
+        p = rho * theta  # the kinetic pressure n T (the whole pressure of a dilute gas)
+        eos = self._eos if self.closure.is_dense else None
+        dU = _fv.inviscid_divergence(rho, ux, uy, p, self.h, self.dim, self.limiter, self.riemann, eos, theta)
+        dU += _fv.dissipative_divergence(rho, ux, uy, theta, co["eta"], co["kappa"], co["mu"], self.h, self.dim,
+                                         co["eta_bulk"])
         div = _fv.divergence(ux, uy, self.h)
-        dU[3] -= 0.5 * self.dim * p * (co["zeta0"] + co["zeta1"] * div)  # (2.19), (3.1)
+        dU[3] -= 0.5 * self.dim * p * (co["zeta0"] + co["zeta1"] * div)  # (2.19), (3.1): (d/2) n T zeta
         return dU, (rho, ux, uy, theta, co, div)
 
     def stability_limit(self, prim) -> tuple[float, dict]:
         """The largest stable time step for the current fields and its three parts."""
         rho, ux, uy, theta, co, div = prim
         d = self.dim
-        c = np.sqrt(theta * (1.0 + 2.0 / d + np.abs(co["zeta1"])))
+        # sound speed with the Euler term: theta [p_n + p_T (2 Z/d + |zeta_1|)] (1 + 2/d + |zeta_1| if dilute)
+        c = np.sqrt(theta * (co["p_n"] + 2.0 * co["p_T"] * co["z"] / d + co["p_T"] * np.abs(co["zeta1"])))
         adv = 0.0
         for a, hx in enumerate(self.h):
             u = ux if a == 0 else uy
             adv += float(np.max(np.abs(u) + c)) / hx
-        D = max(float(np.max(2.0 * (d - 1) / d * co["eta"] / rho)), float(np.max(2.0 / d * co["kappa"] / rho)))
+        visc = 2.0 * (d - 1) / d * co["eta"] + (0.0 if co["eta_bulk"] is None else co["eta_bulk"])
+        D = max(float(np.max(visc / rho)), float(np.max(2.0 / d * co["kappa"] / rho)))
         diff = 4.0 * D * sum(1.0 / hx**2 for hx in self.h)
         src = float(np.max(np.abs(co["zeta0"] + co["theta_dzeta0"]) + np.abs(co["zeta1"] * div)))
         rate = adv / C_ADV + diff / C_DIFF + src / C_SRC

@@ -105,6 +105,14 @@ class _TheoryValues(ResultMixin):
     uncertainty: dict = field(default_factory=dict)
     version: str = __version__
 
+    def table(self, keys=None) -> str:
+        """The readable table; a dense state (phi > 0) also shows phi, chi, z and eta_bulk."""
+        keys = tuple(keys or self._table_keys)
+        if self.phi and "phi" not in keys:
+            i = keys.index("method") if "method" in keys else len(keys)
+            keys = keys[:i] + ("phi", "chi", "z", "eta_bulk") + keys[i:]
+        return super().table(keys)
+
 
 @dataclass(kw_only=True)
 class Coefficients(_TheoryValues):
@@ -392,6 +400,10 @@ class Theory(abc.ABC):
         """Build the normal solutions (uncached; use :meth:`normal_solutions`)."""
 
     # --- dense gas: the dilute defaults ---------------------------------------------------------
+    #: True for a theory whose reduced coefficients depend on the density (its equation of state is not
+    #: p = nT); consumers that need the local density (the hydrodynamic solver) ask this
+    is_dense: ClassVar[bool] = False
+
     def dense_values(self, alpha, x, moments: Mapping, dim, extra: Mapping | None = None) -> dict:
         """phi, chi (contact value), z = p/(nT), eta_bulk (units of eta0) at Delta*: 0, 1, 1, 0 for a dilute gas.
         ``extra``: the other coefficients at that point (keys of :data:`STEADY_KEYS`), for a dense theory whose

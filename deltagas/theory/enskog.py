@@ -313,12 +313,16 @@ class Enskog(Theory):
     def moments_key(self):
         return self.base.moments_key()  # a2 of (ap1.14): no phi dependence (E.9)
 
+    @property
+    def is_dense(self) -> bool:
+        return self.phi > 0.0
+
     def with_phi(self, phi: float) -> "Enskog":
         """The same theory at another packing fraction."""
         return Enskog(phi, self.chi_option, self.base)
 
     # --- density factors ------------------------------------------------------------------------
-    def dense(self, dim: int, phi=None) -> _Dense:
+    def density_factors(self, dim: int, phi=None) -> _Dense:
         """phi, chi(phi), phi dln chi/dphi in dimension ``dim`` (``phi`` defaults to the theory's; phi = 0 is
         the dilute gas, chi = 1, whatever the ``chi`` option)."""
         cv = contact_value(self.chi_option, dim)
@@ -334,10 +338,10 @@ class Enskog(Theory):
 
     # --- homogeneous (E.6)-(E.9) ---------------------------------------------------------------------
     def zeta0_bar(self, alpha, x, moments, dim):
-        return self.dense(dim).chi * self.base.zeta0_bar(alpha, x, moments, dim)
+        return self.density_factors(dim).chi * self.base.zeta0_bar(alpha, x, moments, dim)
 
     def zeta0_bar_partials(self, alpha, x, moments, dim):
-        chi = self.dense(dim).chi
+        chi = self.density_factors(dim).chi
         s, da = self.base.zeta0_bar_partials(alpha, x, moments, dim)
         return chi * s, {k: chi * v for k, v in da.items()}
 
@@ -348,14 +352,14 @@ class Enskog(Theory):
         return self.base.moment_solutions(alpha, dim, x_max)
 
     def collision_frequencies(self, alpha, x, moments, dim):
-        chi = self.dense(dim).chi
+        chi = self.density_factors(dim).chi
         return {k: chi * v for k, v in self.base.collision_frequencies(alpha, x, moments, dim).items()}
 
     # --- equation of state and density derivatives -------------------------------------------------
     def equation_of_state(self, alpha, x, moments, moment_slopes, dim, phi=None) -> dict:
         """z = p/(nT), p_n = (1/T) dp/dn at fixed T, p_T = (1/n) dp/dT at fixed n (along a2(Delta*)), and
         zeta0_n = (n/zeta0) dzeta0/dn = 1 + phi dln chi/dphi (E.4), (E.5)."""
-        de = self.dense(dim, phi)
+        de = self.density_factors(dim, phi)
         a2, xi = moments["a2"], moment_slopes["a2"]
         B = pressure_bracket(alpha, x, a2)
         c = 2.0 ** (dim - 1) * de.pc
@@ -364,7 +368,7 @@ class Enskog(Theory):
                 "zeta0_n": de.e_n + 0.0 * z}
 
     def dense_values(self, alpha, x, moments, dim, extra=None):
-        de = self.dense(dim)
+        de = self.density_factors(dim)
         a2 = moments["a2"]
         b2 = 0.0 if not extra or "b2" not in extra or not math.isfinite(extra["b2"]) else float(extra["b2"])
         eb = de.phi * de.phi * de.chi * bulk_gradient(alpha, x, a2, dim) + de.pc * bulk_b2(alpha, x, a2, dim) * b2
@@ -376,7 +380,7 @@ class Enskog(Theory):
     def steady_coefficients(self, alpha, dim, x, moments, moment_slopes):
         d, a2, xi = dim, moments["a2"], moment_slopes["a2"]
         dil = self.base.steady_coefficients(alpha, dim, x, moments, moment_slopes)
-        de = self.dense(dim)
+        de = self.density_factors(dim)
         pc, chi, ppc = de.pc, de.chi, de.phi * de.phi * de.chi
         fr = self.base.collision_frequencies(alpha, x, moments, dim)
         nue, nuk = fr["nu_eta"], fr["nu_kappa"]
@@ -482,7 +486,7 @@ class EnskogSolutions(NormalSolutions):
         gives its identification uncertainty instead."""
         x = np.asarray(x, dtype=float)
         al, d, dil, b = self.alpha, self.dim, self.dilute, self.basis
-        de = self.theory.dense(d, phi)
+        de = self.theory.density_factors(d, phi)
         pc, chi = de.pc, de.chi
         a2 = dil.a2(x)
         f = (lambda g: g.uncertainty(x)) if uncertainty else (lambda g: g(x))
@@ -516,7 +520,7 @@ class EnskogSolutions(NormalSolutions):
         theory's): a2, eta, kappa, mu, zeta0, zeta0_s, zeta1, eta_bulk, z, p_n, p_T, zeta0_n."""
         x = np.asarray(x, dtype=float)
         th, al, d = self.theory, self.alpha, self.dim
-        chi = th.dense(d, phi).chi
+        chi = th.density_factors(d, phi).chi
         mom, slopes = self.moments_at(x), self.moment_slopes_at(x)
         out = {k: self.value(k, x, phi) for k in ("eta", "kappa", "mu", "zeta1", "eta_bulk")}
         out["a2"] = mom["a2"]
