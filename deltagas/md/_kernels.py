@@ -77,7 +77,13 @@ F_MINR = 12  # smallest |r_12| / sigma at a collision
 F_MINC = 13  # smallest (r_12^2 - sigma^2) / sigma^2 of scanned pairs (only with the overlap check on)
 F_GN = 14  # sum of |g . sigma_hat| over collisions
 F_ORIGIN_C = 15  # Kahan compensation of F_ORIGIN
-NF = 16
+# transfer sums for the Einstein-Helfand transport coefficients (closed free-flight segments only: a
+# particle's flight since its last collision t_last is added at its next collision; the engine adds the
+# open ones when the sums are read)
+F_KS = 16  # 9 entries: sum over closed flights of m v_a v_b dt (kinetic momentum flux, time-integrated)
+F_KQ = 25  # 3 entries: sum over closed flights of (m v^2/2) v_a dt (kinetic energy flux, time-integrated)
+F_CQ = 28  # 3 entries: collisional energy transfer sum_coll (de_1 - de_2)/2 r_12,a
+NF = 31
 
 # int state S
 (S_EVENTS, S_COLL, S_CROSS, S_STALE, S_GRAZE, S_RENORM, S_SINCE, S_STATUS, S_BAD_I, S_BAD_J, S_NLOG, S_PROMOTE,
@@ -426,6 +432,27 @@ def cross_time(i, t, R, I, clen):
 
 
 @njit(inline="always")
+def _close_flight(F, mass, dt, vx, vy, vz):
+    """Add a free flight of duration dt at velocity v to the kinetic transfer sums (no-op before the first
+    collision, where t_last = -inf)."""
+    if dt < INF:
+        w = mass * dt
+        F[F_KS + 0] += w * vx * vx
+        F[F_KS + 1] += w * vx * vy
+        F[F_KS + 2] += w * vx * vz
+        F[F_KS + 3] += w * vy * vx
+        F[F_KS + 4] += w * vy * vy
+        F[F_KS + 5] += w * vy * vz
+        F[F_KS + 6] += w * vz * vx
+        F[F_KS + 7] += w * vz * vy
+        F[F_KS + 8] += w * vz * vz
+        e = 0.5 * w * (vx * vx + vy * vy + vz * vz)
+        F[F_KQ + 0] += e * vx
+        F[F_KQ + 1] += e * vy
+        F[F_KQ + 2] += e * vz
+
+
+@njit(inline="always")
 def _sync(R, i, t):
     dt = t - R[i, TL]
     R[i, X] += R[i, VX] * dt
@@ -632,6 +659,8 @@ def run_events(R, E, I, head, nxt, T, box, clen, nc, offs, layers, par, ipar, F,
                     v2y = R[hi, VY]
                     v2z = R[hi, VZ]
                     e0 = v1x * v1x + v1y * v1y + v1z * v1z + v2x * v2x + v2y * v2y + v2z * v2z
+                    _close_flight(F, mass, t - R[lo, TC], v1x, v1y, v1z)  # the free flights ending here
+                    _close_flight(F, mass, t - R[hi, TC], v2x, v2y, v2z)
                     R[lo, VX] = v1x + kk * nxh
                     R[lo, VY] = v1y + kk * nyh
                     R[lo, VZ] = v1z + kk * nzh
@@ -654,6 +683,15 @@ def run_events(R, E, I, head, nxt, T, box, clen, nc, offs, layers, par, ipar, F,
                     F[F_W + 6] += mk * nzh * dx
                     F[F_W + 7] += mk * nzh * dy
                     F[F_W + 8] += mk * nzh * dz
+                    # energy carried across contact, (de_lo - de_hi)/2 r_12: symmetric in the labels (the
+                    # collision's loss de_lo + de_hi is booked at the midpoint; elastic: de_lo r_12)
+                    de1 = 0.25 * mass * (R[lo, VX] ** 2 + R[lo, VY] ** 2 + R[lo, VZ] ** 2
+                                         - (v1x * v1x + v1y * v1y + v1z * v1z)
+                                         - R[hi, VX] ** 2 - R[hi, VY] ** 2 - R[hi, VZ] ** 2
+                                         + (v2x * v2x + v2y * v2y + v2z * v2z))
+                    F[F_CQ + 0] += de1 * dx
+                    F[F_CQ + 1] += de1 * dy
+                    F[F_CQ + 2] += de1 * dz
                     nl = S[S_NLOG]
                     if nl < logcap:  # described with particle 1 the lower original number
                         sw = I[lo, I_ID] > I[hi, I_ID]

@@ -283,6 +283,7 @@ class EventDrivenMD:
         vel = np.asarray(velocities, dtype=float)
         if vel.shape != (self.n, self.dim) or not np.all(np.isfinite(vel)):
             raise ValueError(f"velocities must be finite with shape {(self.n, self.dim)}")
+        self._close_flights()
         self.R[:, 3:3 + self.dim] = vel[self.ident]
         self.I[:, K.I_COUNT] += 1  # every stored prediction involving anyone is now stale
         self._init_events()
@@ -369,6 +370,50 @@ class EventDrivenMD:
         """Accumulated collision virial tensor W_ab = sum over collisions of m dv_1,a r_12,b (d x d), with
         dv_1 the velocity change of particle 1 and r_12 = r_1 - r_2 at contact."""
         return self.F[K.F_W:K.F_W + 9].reshape(3, 3)[:self.dim, :self.dim].copy()
+
+    def transfer_sums(self) -> dict:
+        """Time-integrated fluxes since the start of the run, for Einstein-Helfand transport coefficients:
+
+        * ``kinetic_stress`` (d x d): sum_i int m v_i,a v_i,b dt (the free flights of every particle);
+        * ``collisional_stress`` (d x d): the collision virial sum_coll m dv_1,a r_12,b (:meth:`virial`);
+        * ``kinetic_heat`` (d): sum_i int (m v_i^2/2) v_i,a dt;
+        * ``collisional_heat`` (d): sum_coll (de_1 - de_2)/2 r_12,a, the energy carried across contact (for
+          inelastic collisions the loss de_1 + de_2 is booked at the midpoint, which makes it symmetric).
+
+        The momentum (energy) Helfand moment is the kinetic plus the collisional part; its increments are
+        exact, with the minimum-image contact vector (no image jumps).  A particle's flight before its first
+        collision is not counted, so differences between two readings are exact once every particle has
+        collided (:attr:`all_collided`); :meth:`set_velocities` closes the flights it interrupts."""
+        d = self.dim
+        F = self.F
+        ks = F[K.F_KS:K.F_KS + 9].reshape(3, 3).copy()
+        kq = F[K.F_KQ:K.F_KQ + 3].copy()
+        # the open flights: from each particle's last collision to now (the clock is synced after run())
+        tl = self.R[:, K.TC]
+        ok = np.isfinite(tl)
+        w = self.mass * (F[K.F_T] - tl[ok])
+        v = self.R[ok, 3:6]
+        ks += np.einsum("i,ia,ib->ab", w, v, v)
+        kq += np.einsum("i,i,ia->a", 0.5 * w, np.sum(v * v, axis=1), v)
+        return {"kinetic_stress": ks[:d, :d], "collisional_stress": self.virial(),
+                "kinetic_heat": kq[:d], "collisional_heat": F[K.F_CQ:K.F_CQ + 3][:d].copy()}
+
+    @property
+    def all_collided(self) -> bool:
+        """Whether every particle has collided at least once (transfer-sum differences are exact then)."""
+        return bool(np.all(np.isfinite(self.R[:, K.TC])))
+
+    def _close_flights(self):
+        """Move the open free flights into the transfer sums and restart them now (before a velocity change
+        that is not a collision)."""
+        s = self.transfer_sums()
+        ks = np.zeros((3, 3))
+        ks[:self.dim, :self.dim] = s["kinetic_stress"]
+        self.F[K.F_KS:K.F_KS + 9] = ks.ravel()
+        self.F[K.F_KQ:K.F_KQ + 3] = 0.0
+        self.F[K.F_KQ:K.F_KQ + self.dim] = s["kinetic_heat"]
+        ok = np.isfinite(self.R[:, K.TC])
+        self.R[ok, K.TC] = self.F[K.F_T]
 
     @property
     def energy_change(self) -> float:
