@@ -12,6 +12,8 @@ Configuration, random_configuration, lattice_positions,    initial states, save/
 maxwellian_velocities, save_configuration, load_configuration, box_side
 run_steady, MDSteadyResult                                 steady/equilibrium state: T, Delta*, a2, P, chi
 run_viscosity, MDViscosityResult                           eta(k) -> eta from the transverse current
+run_dense, MDDenseResult                                   dense states: Z, T_st, a2, Einstein-Helfand eta,
+                                                           kappa, beside the Enskog and the dilute theories
 observables                                                moments, EOS references, currents, MSD
 """
 
@@ -19,12 +21,13 @@ from . import observables
 from .engine import EventDrivenMD, InelasticCollapseError, OverlapError
 from .initial import (Configuration, box_side, lattice_positions, load_configuration,
                       maxwellian_velocities, random_configuration, save_configuration)
+from .dense import MDDenseResult, run_dense
 from .runs import MDSteadyResult, MDViscosityResult, run_steady, run_viscosity
 
 __all__ = [
     "EventDrivenMD", "InelasticCollapseError", "OverlapError",
     "Configuration", "random_configuration", "lattice_positions", "maxwellian_velocities", "save_configuration",
     "load_configuration", "box_side",
-    "run_steady", "MDSteadyResult", "run_viscosity", "MDViscosityResult",
+    "run_steady", "MDSteadyResult", "run_viscosity", "MDViscosityResult", "run_dense", "MDDenseResult",
     "observables",
 ]

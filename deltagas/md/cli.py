@@ -2,6 +2,7 @@
 
     deltagas md steady --alpha A --phi F --n N [--dim D] [--delta DEL] [--samples M] ... [--json]
     deltagas md viscosity --alpha A --phi F --n N [--dim D] [--modes 1,2,3,4] [--decays K] ... [--json]
+    deltagas md dense --alpha A --phi F1,F2,... [--n N] [--dim D] [--duration K] [--out DIR] ... [--json]
     deltagas md init --phi F --n N [--dim D] [--temperature T0] --out CONF.npz
 
 ``--checkpoint PATH`` writes checkpoints during a run and ``--resume`` continues from one (bit-identical to an
@@ -98,6 +99,51 @@ def cmd_viscosity(args):
     _emit(res, args, "md viscosity", {k: v for k, v in kw.items() if k != "configuration"})
 
 
+def _floats(text, name):
+    try:
+        return [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise ValueError(f"{name} must be a comma-separated list of numbers, got {text!r}") from None
+
+
+def cmd_dense(args):
+    from pathlib import Path
+
+    from ..io import write_json
+    from .dense import MDDenseResult, run_dense
+
+    phis = _floats(args.phi, "phi")
+    if not phis:
+        raise ValueError("phi must list at least one packing fraction")
+    window = tuple(_floats(args.eh_window, "eh-window")) if args.eh_window else None
+    out = Path(args.out) if args.out else None
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+    results = []
+    for phi in phis:
+        tag = f"dense_a{args.alpha:g}_phi{phi:g}_d{args.dim}_n{args.n}_s{args.seed}"
+        done = out / f"{tag}.json" if out else None
+        if done is not None and done.exists() and not args.force:
+            import json as _json
+
+            results.append(MDDenseResult.from_dict(_json.loads(done.read_text())["result"]))
+            continue
+        kw = dict(alpha=args.alpha, phi=phi, n=args.n, dim=args.dim, delta=args.delta, seed=args.seed,
+                  equilibration=args.equil, duration=args.duration, sample_every=args.every, blocks=args.blocks,
+                  eh_window=window, progress=not args.quiet,
+                  checkpoint=str(out / f"{tag}.ckpt.npz") if out else args.checkpoint,
+                  checkpoint_every=args.checkpoint_every,
+                  resume=bool(out and (out / f"{tag}.ckpt.npz").exists()) or args.resume)
+        res = _call(run_dense, **kw)
+        if done is not None:
+            write_json(done, {"result": res.as_dict(), "parameters": kw})
+        results.append(res)
+    if args.json:
+        print(json.dumps([r.as_dict() for r in results], indent=2))
+    else:
+        print("\n\n".join(r.table() for r in results))
+
+
 def cmd_init(args):
     from .initial import random_configuration
 
@@ -132,6 +178,33 @@ def register(subparsers):
                    help=f"samples per decay time of the fastest mode (default {config.MD_VISC_SAMPLES_PER_DECAY})")
     v.add_argument("--correlation", default=None, help="write the normalised C(k, t) to this CSV")
     v.set_defaults(func=cmd_viscosity)
+
+    dn = sub.add_parser("dense", help="dense states: Z, T_st, a2, Einstein-Helfand eta (and kappa at alpha = 1) "
+                                      "beside the Enskog and the dilute theories")
+    dn.add_argument("--alpha", type=float, required=True, help="restitution coefficient, 0 < alpha <= 1")
+    dn.add_argument("--phi", required=True, help="packing fractions, comma-separated (e.g. 0.05,0.1,0.2,0.3)")
+    dn.add_argument("--n", type=int, default=2000, help="number of particles (default 2000)")
+    dn.add_argument("--dim", type=int, default=2, help="dimension d (default 2)")
+    dn.add_argument("--delta", type=float, default=None, help="the speed Delta (default: dilute T_st = 1)")
+    dn.add_argument("--seed", type=int, default=0, help="key of the initial configuration (default 0)")
+    dn.add_argument("--equil", type=float, default=None,
+                    help=f"equilibration in collision times (default {config.MD_DENSE_EQUIL:g})")
+    dn.add_argument("--duration", type=float, default=None,
+                    help=f"sampled run in collision times (default {config.MD_DENSE_DURATION:g})")
+    dn.add_argument("--every", type=float, default=None,
+                    help=f"collision times between samples (default {config.MD_DENSE_SAMPLE:g})")
+    dn.add_argument("--blocks", type=int, default=None, help=f"blocks (default {config.MD_DENSE_BLOCKS})")
+    dn.add_argument("--eh-window", default=None, help="lags t1,t2 (collision times) of the Einstein-Helfand slope "
+                    f"(default {','.join(f'{w:g}' for w in config.MD_DENSE_EH_WINDOW)})")
+    dn.add_argument("--out", default=None, help="folder for one result file and one checkpoint per packing "
+                    "fraction: finished points are reused, interrupted ones resumed")
+    dn.add_argument("--force", action="store_true", help="recompute points already in --out")
+    dn.add_argument("--checkpoint", default=None, help="checkpoint file (one packing fraction, without --out)")
+    dn.add_argument("--checkpoint-every", type=int, default=None, help="steps between checkpoints")
+    dn.add_argument("--resume", action="store_true", help="continue from --checkpoint")
+    dn.add_argument("--quiet", action="store_true", help="no progress bar")
+    dn.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    dn.set_defaults(func=cmd_dense)
 
     i = sub.add_parser("init", help="write a random non-overlapping configuration (lattice + melt)")
     i.add_argument("--phi", type=float, required=True, help="packing fraction")
