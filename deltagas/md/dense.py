@@ -357,3 +357,51 @@ def _dense_result(runner, alpha, delta, phi, n, dim, seed, mass, sigma, chi, tau
         samples=runner.n_samples, blocks=blocks, sample_time=dt, collision_time=tau,
         collisions=int(e.n_collisions - runner.coll0), events=int(ev), wall_s=runner.wall,
         events_per_s=ev / runner.wall if runner.wall > 0 else float("nan"), _helfand=hel)
+
+
+# ------------------------------------------------------------------------------ figures
+_FIG_QUANTITIES = {"Z": ("z", r"$Z = p/(nT)$"), "T_st": ("T", r"$T_{st}$ (dilute theory: 1)"),
+                   "a2": ("a2", r"$a_{2,st}$"), "eta_bar": ("eta", r"$\bar\eta_{st} = \eta/\eta_0$"),
+                   "kappa_bar": ("kappa", r"$\bar\kappa = \kappa/\kappa_0$")}
+
+
+def dense_figures(rows, out_dir, formats=("png", "pdf")) -> list:
+    """One figure per quantity against phi: the MD points (rows of :meth:`MDDenseResult.comparison` with
+    ``alpha``, ``phi``, ``dim``), the Enskog theory (lines, d = 2 solid, d = 3 dashed) and the dilute theory
+    (dotted).  Returns the files written."""
+    from pathlib import Path
+
+    from ..io import pyplot, save_figure, write_csv
+
+    plt = pyplot()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    files = []
+    states = sorted({(r["alpha"], r["dim"]) for r in rows})
+    grid = np.linspace(0.0, 0.42, 43)
+    for q, (key, label) in _FIG_QUANTITIES.items():
+        sel = [r for r in rows if r["quantity"] == q]
+        if not sel:
+            continue
+        fig, ax = plt.subplots(figsize=(5.6, 4.0))
+        csv = []
+        for i, (alpha, dim) in enumerate(states):
+            pts = sorted((r for r in sel if r["alpha"] == alpha and r["dim"] == dim), key=lambda r: r["phi"])
+            if not pts:
+                continue
+            color = f"C{i}"
+            ax.errorbar([r["phi"] for r in pts], [r["measured"] for r in pts], [r["err"] for r in pts], fmt="o",
+                        color=color, ms=4, capsize=2, label=f"MD, α = {alpha:g}, d = {dim}")
+            th = [theory_values(alpha, float(p), dim)["enskog"][key] if p > 0 else
+                  theory_values(alpha, 1e-12, dim)["dilute"][key] for p in grid] if key != "T" else [1.0] * grid.size
+            ax.plot(grid, th, "-" if dim == 2 else "--", color=color, lw=1)
+            ax.axhline(pts[0]["dilute"], color=color, ls=":", lw=0.8)
+            csv += [[alpha, dim, r["phi"], r["measured"], r["err"], r["enskog"], r["dilute"]] for r in pts]
+        ax.set_xlabel(r"packing fraction $\phi$")
+        ax.set_ylabel(label)
+        ax.set_title(f"{q}: MD (points), Enskog (lines), dilute (dotted)", fontsize=9)
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        files += save_figure(fig, out / f"dense_{q}", formats)
+        files.append(write_csv(out / f"dense_{q}.csv", ["alpha", "dim", "phi", "md", "err", "enskog", "dilute"], csv))
+    return files

@@ -1,0 +1,130 @@
+"""The dense campaign of docs/enskog.md: event-driven MD of the Delta-model at finite density beside the Enskog
+and the dilute theories.  Resumable: every point writes ``<out>/<tag>.json`` when done and checkpoints on the way,
+so the script can be stopped (or killed by ``timeout``) and restarted; finished points are skipped.
+
+    python scripts/md_dense_campaign.py run [--out results/dense] [--workers 2] [--only eh2|eh3|tc]
+    python scripts/md_dense_campaign.py report [--out results/dense]        # tables (markdown) and figures
+
+Points (see :data:`POINTS`): Einstein-Helfand runs (``run_dense``) for d = 2 at alpha = 0.8, 0.9, 1 and
+phi = 0.05, 0.1, 0.2, 0.3, 0.4, for d = 3 at alpha = 0.9; transverse-current runs (``run_viscosity``) for the
+cross-check of the two viscosity estimates; a larger N for the finite-size check.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+from pathlib import Path
+
+PHIS = (0.05, 0.1, 0.2, 0.3, 0.4)
+
+#: (group, tag, kind, keywords)
+POINTS = (
+    [("eh2", f"eh_d2_a{a:g}_phi{p:g}", "dense", dict(alpha=a, phi=p, n=1000, dim=2, duration=60000.0, seed=11))
+     for a in (0.9, 0.8, 1.0) for p in PHIS]
+    + [("eh3", f"eh_d3_a0.9_phi{p:g}", "dense", dict(alpha=0.9, phi=p, n=1000, dim=3, duration=30000.0, seed=12))
+       for p in PHIS]
+    + [("tc", "tc_d2_a0.9_phi0.2", "viscosity",
+        dict(alpha=0.9, phi=0.2, n=4000, dim=2, modes=(2, 3, 4), decays=600.0, blocks=10, seed=13)),
+       ("tc", "tc_d2_a1_phi0.2", "viscosity",
+        dict(alpha=1.0, phi=0.2, n=4000, dim=2, modes=(2, 3, 4), decays=600.0, blocks=10, seed=14)),
+       ("fs", "eh_d2_a0.9_phi0.2_n4000", "dense",
+        dict(alpha=0.9, phi=0.2, n=4000, dim=2, duration=30000.0, seed=15))]
+)
+
+
+def _run_point(args):
+    out, tag, kind, kw = args
+    from deltagas.io import run_record, write_json
+    from deltagas.md import run_dense, run_viscosity
+
+    done = Path(out) / f"{tag}.json"
+    if done.exists():
+        return tag, "reused", 0.0
+    ck = Path(out) / f"{tag}.ckpt.npz"
+    fn = run_dense if kind == "dense" else run_viscosity
+    t0 = time.perf_counter()
+    res = fn(**kw, checkpoint=ck, checkpoint_every=None, resume=ck.exists())
+    write_json(done, run_record(f"scripts/md_dense_campaign.py run ({tag})", {"kind": kind, **kw},
+                                result=res.as_dict()))
+    ck.unlink(missing_ok=True)
+    return tag, "done", time.perf_counter() - t0
+
+
+def run(args):
+    import multiprocessing as mp
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    todo = [(str(out), tag, kind, kw) for g, tag, kind, kw in POINTS if args.only in (None, g)]
+    ctx = mp.get_context("spawn")
+    with ctx.Pool(args.workers) as pool:
+        for tag, status, wall in pool.imap_unordered(_run_point, todo):
+            print(f"{tag}: {status} ({wall:.0f} s)", flush=True)
+
+
+def _load(out):
+    recs = {}
+    for p in sorted(Path(out).glob("*.json")):
+        recs[p.stem] = json.loads(p.read_text())
+    return recs
+
+
+def _fmt(m, e):
+    if m is None:
+        return "n/a"
+    digits = max(1, 1 - int(math.floor(math.log10(e))) + max(0, int(math.floor(math.log10(abs(m) or 1))))) if e > 0 else 6
+    return f"{m:.{min(digits, 8)}g} ± {e:.2g}"
+
+
+def report(args):
+    from deltagas.md import MDDenseResult
+
+    recs = _load(args.out)
+    rows = []
+    print("| alpha | phi | d | quantity | MD ± err | Enskog | dilute | MD/Enskog - 1 | (MD - Enskog)/err | N, run |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for tag, rec in recs.items():
+        if not tag.startswith("eh_"):
+            continue
+        r = MDDenseResult.from_dict(rec["result"])
+        for c in r.comparison():
+            if c["quantity"] == "Delta*_st":
+                continue
+            rows.append({"alpha": r.alpha, "phi": r.phi, "dim": r.dim, "n": r.n, **c})
+            dil = "" if c["dilute"] is None else f"{c['dilute']:.6g}"
+            sig = f"{c['sigma_enskog']:+.1f}" if math.isfinite(c["sigma_enskog"]) else ""
+            dev = f"{100 * c['dev_enskog']:+.2f} %" if math.isfinite(c["dev_enskog"]) else ""
+            print(f"| {r.alpha:g} | {r.phi:g} | {r.dim} | {c['quantity']} | {_fmt(c['measured'], c['err'])} | "
+                  f"{c['enskog']:.6g} | {dil} | {dev} | {sig} | N = {r.n}, {r.collisions:.3g} coll., "
+                  f"{r.wall_s:.0f} s |")
+    for tag, rec in recs.items():
+        if tag.startswith("tc_"):
+            res = rec["result"]
+            ks = ", ".join(f"k l = {k * res['mean_free_path']:.3f}: {e / res['eta'] * res['eta_bar']['mean']:.4f} "
+                           f"± {de / res['eta'] * res['eta_bar']['mean']:.2g}" for k, e, de in
+                           zip(res["k"], res["eta_k"], res["eta_k_err"]))
+            print(f"\n{tag}: eta_bar(k -> 0) = {_fmt(res['eta_bar']['mean'], res['eta_bar']['err'])}; {ks}; "
+                  f"{res['collisions']:.3g} collisions, {res['wall_s']:.0f} s")
+    if args.figures:
+        from deltagas.md.dense import dense_figures
+
+        files = dense_figures(rows, Path(args.out) / "figures")
+        print("\nfigures: " + ", ".join(str(f) for f in files))
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("what", choices=("run", "report"))
+    p.add_argument("--out", default="results/dense")
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--only", default=None, choices=("eh2", "eh3", "tc", "fs"))
+    p.add_argument("--figures", action="store_true", help="report: also write the figures")
+    args = p.parse_args(argv)
+    (run if args.what == "run" else report)(args)
+
+
+if __name__ == "__main__":
+    main()
