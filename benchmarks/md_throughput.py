@@ -4,6 +4,8 @@
     python benchmarks/md_throughput.py --big           # also N = 1e6 (several more minutes, ~1 GB)
     python benchmarks/md_throughput.py --sizes 32000 --dims 3 --phis 0.25
     python benchmarks/md_throughput.py --json out.json
+    python benchmarks/md_throughput.py --sizes 100000,1000000 --dims 2 --phis 0.2 --alpha 0.9 --no-targets
+                                       # the dense Delta-model (Delta of dilute T_st = 1), docs/enskog.md
 
 Elastic hard disks/spheres (alpha = 1, Delta = 0) from a melted lattice.  Each configuration is warmed up
 (particles re-sorted in cell order, as in a long run), then timed ``--repeats`` times; the best repeat is
@@ -34,9 +36,14 @@ TARGETS = [  # (dim, n, phi, quantity, value)
 ]
 
 
-def measure(dim, n, phi, repeats, events=None, seed=1):
+def measure(dim, n, phi, repeats, events=None, seed=1, alpha=1.0):
     conf = random_configuration(n, phi, dim, seed=seed, melt=2)
-    eng = EventDrivenMD.from_configuration(conf)
+    delta = 0.0
+    if alpha < 1.0:
+        from deltagas import steady_state
+
+        delta = steady_state(alpha, dim).delta_star * 2**0.5  # T_st = 1
+    eng = EventDrivenMD.from_configuration(conf, alpha=alpha, delta=delta)
     eng.run(events=min(60 * n, 4_000_000))  # warm-up: past the first re-sort, away from the lattice
     m = int(events or max(1_000_000, 2 * n))
     best = None
@@ -47,7 +54,7 @@ def measure(dim, n, phi, repeats, events=None, seed=1):
         cpu, wall = time.process_time() - t0, time.perf_counter() - w0
         c1 = eng.counters
         ev, co = c1["events"] - c0["events"], c1["collisions"] - c0["collisions"]
-        row = {"dim": dim, "n": n, "phi": phi, "events": ev, "collisions": co,
+        row = {"dim": dim, "n": n, "phi": phi, "alpha": alpha, "events": ev, "collisions": co,
                "events_per_s": ev / cpu, "collisions_per_s": co / cpu,
                "events_per_s_wall": ev / wall, "collisions_per_s_wall": co / wall,
                "cells": [int(x) for x in eng.nc[:dim]], "stale_fraction": (c1["stale"] - c0["stale"]) / ev,
@@ -87,12 +94,15 @@ def main(argv=None):
     p.add_argument("--events", type=int, default=None, help="events per timed repeat (default max(1e6, 2N))")
     p.add_argument("--no-targets", action="store_true", help="skip the extra target configurations")
     p.add_argument("--json", default=None, help="write the results to this file")
+    p.add_argument("--alpha", type=float, default=1.0, help="restitution coefficient (default 1: elastic); "
+                   "< 1 runs the Delta-model with the Delta of dilute T_st = 1")
     a = p.parse_args(argv)
     sizes = [int(float(x)) for x in a.sizes.split(",")] + ([1_000_000] if a.big else [])
     phis = [float(x) for x in a.phis.split(",")]
     dims = [int(x) for x in a.dims.split(",")]
     t_start = time.perf_counter()
-    print(f"deltagas.md throughput, elastic, best of {a.repeats}; {platform.processor() or platform.machine()}, "
+    kind = "elastic" if a.alpha == 1.0 else f"Delta-model alpha = {a.alpha:g}"
+    print(f"deltagas.md throughput, {kind}, best of {a.repeats}; {platform.processor() or platform.machine()}, "
           f"python {platform.python_version()}; CPU-time rates (one core), wall in brackets")
     print(f"{'d':>2} {'phi':>5} {'N':>8} {'cells':>14} {'events/s':>10} {'coll/s':>10} {'(wall ev/s)':>12} "
           f"{'stale':>6} {'cross':>6}")
@@ -103,7 +113,7 @@ def main(argv=None):
             if phi is not None and (d, n, phi) not in configs:
                 configs.append((d, n, phi))
     for d, n, phi in configs:
-        r = measure(d, n, phi, a.repeats, a.events)
+        r = measure(d, n, phi, a.repeats, a.events, alpha=a.alpha)
         rows.append(r)
         print(f"{d:>2} {phi:>5.2f} {n:>8d} {'x'.join(map(str, r['cells'])):>14} {r['events_per_s']:>10.3g} "
               f"{r['collisions_per_s']:>10.3g} {r['events_per_s_wall']:>12.3g} {r['stale_fraction']:>6.2f} "

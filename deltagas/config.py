@@ -156,12 +156,14 @@ MD_VISC_BLOCKS = 10
 MD_VISC_SAMPLES_PER_DECAY = 20
 MD_VISC_FIT_LEVEL = 0.2
 #: Dense runs (deltagas.md.dense.run_dense), in mean collision times: equilibration, sampled duration,
-#: sampling interval, blocks of the error analysis, and the lag window of the Einstein-Helfand slopes.
+#: sampling interval, blocks of the error analysis, the lag window of the Einstein-Helfand slopes and the
+#: transverse-current modes sampled in the same run.
 MD_DENSE_EQUIL = 100.0
 MD_DENSE_DURATION = 4000.0
 MD_DENSE_SAMPLE = 0.5
 MD_DENSE_BLOCKS = 10
 MD_DENSE_EH_WINDOW = (5.0, 20.0)
+MD_DENSE_MODES = (1, 2, 3)
 # (tunables of the MD engine go here)
 
 # ==== hydrodynamics (deltagas.hydro) ===============================================================

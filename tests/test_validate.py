@@ -143,3 +143,20 @@ def test_validate_cli_help_and_campaigns():
         assert len(set(jobs)) == len(jobs) > 0
     with pytest.raises(ValueError, match="campaign"):
         V.campaign_jobs("nope")
+
+
+def test_the_dense_section_compares_with_enskog_first(tmp_path):
+    from deltagas.campaigns.validate import _analyse_md_dense, campaign_jobs
+    from deltagas.md import run_dense
+
+    jobs = campaign_jobs("full")["md_dense"]
+    assert len(jobs) == 20 and {j.parameters["dim"] for j in jobs} == {2, 3}
+    assert campaign_jobs("quick")["md_dense"] == []
+    recs = [{"results": run_dense(a, 0.2, 150, 2, seed=1, equilibration=10, duration=400, blocks=4,
+                                  eh_window=(2.0, 10.0)).as_dict()} for a in (0.9, 1.0)]
+    comps, rows, files = _analyse_md_dense(recs, tmp_path, ("png",))
+    z = [c for c in comps if c.quantity == "Z (phi = 0.2)"]
+    assert len(z) == 2 and all(c.primary == "enskog" and c.alternatives == {"first-sonine": 1.0} for c in z)
+    assert all(c.ok is not None for c in z)  # phi <= 0.3: the stated criterion
+    assert any(c.quantity.startswith("kappa_bar") for c in comps)  # the elastic run
+    assert {f.name for f in files} >= {"dense_Z.png", "dense_eta_bar.png"}

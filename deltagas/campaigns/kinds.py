@@ -14,6 +14,7 @@ dsmc.relax         :func:`deltagas.dsmc.relax`            alpha, t0_ratio
 dsmc.viscosity     :func:`deltagas.dsmc.shear_wave`       alpha (one design point k_l, cell, dt)
 md.steady          :func:`deltagas.md.run_steady`         alpha, phi, n
 md.viscosity       :func:`deltagas.md.run_viscosity`      alpha, phi, n
+md.dense           :func:`deltagas.md.run_dense`          alpha, phi, n
 =================  =====================================  ===========================================
 
 A simulation job runs on one thread (``threads=1``: a worker process per core is the parallelism of a
@@ -43,6 +44,7 @@ KINDS: dict[str, str] = {
     "dsmc.viscosity": "deltagas.campaigns.kinds:dsmc_viscosity",
     "md.steady": "deltagas.campaigns.kinds:md_steady",
     "md.viscosity": "deltagas.campaigns.kinds:md_viscosity",
+    "md.dense": "deltagas.campaigns.kinds:md_dense",
     "test.echo": "deltagas.campaigns.kinds:test_echo",
     "test.crash_once": "deltagas.campaigns.kinds:test_crash_once",
 }
@@ -118,6 +120,7 @@ dsmc_relax = _simulation("deltagas.dsmc:relax", exclude=("normal",), progress=Fa
 dsmc_viscosity = _simulation("deltagas.dsmc:shear_wave", progress=False, threads=1)  # one design point
 md_steady = _simulation("deltagas.md:run_steady", progress=False)
 md_viscosity = _simulation("deltagas.md:run_viscosity", progress=False)
+md_dense = _simulation("deltagas.md:run_dense", progress=False)
 
 
 def theory_steady(params: dict, seed: int) -> dict:

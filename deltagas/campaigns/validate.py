@@ -50,6 +50,7 @@ CAMPAIGNS: dict[str, dict] = {
                       "replicas": 384, "seed": 21},
         "md_steady": {"alphas": (0.8, 0.9), "phi": 0.01, "n": 4000, "seeds": (1,)},
         "md_viscosity": None,
+        "md_dense": None,
     },
     "full": {
         "steady": {"alphas": (0.5, 0.6, 0.7, 0.8, 0.9, 0.95), "dims": (2, 3), "n": 200_000, "replicas": 2,
@@ -63,6 +64,9 @@ CAMPAIGNS: dict[str, dict] = {
         "md_steady": {"alphas": (0.5, 0.7, 0.8, 0.9, 0.95), "phi": 0.01, "n": 10_000, "seeds": (1,)},
         "md_viscosity": {"alphas": (0.8, 0.9, 1.0), "phi": 0.05, "n": 4000, "modes": (1, 2, 3, 4), "decays": 400,
                          "seeds": (1,)},
+        # dense states (docs/enskog.md): (d, alphas, duration in collision times), N particles
+        "md_dense": {"states": ((2, (0.8, 0.9, 1.0), 60000.0), (3, (0.9,), 30000.0)),
+                     "phis": (0.05, 0.1, 0.2, 0.3, 0.4), "n": 1000, "seeds": (11,)},
     },
 }
 
@@ -94,6 +98,10 @@ def campaign_jobs(name: str = "quick") -> dict[str, list[Job]]:
     out["md_viscosity"] = [Job.make("md.viscosity", {"alpha": a, "phi": mv["phi"], "n": mv["n"], "dim": 2,
                                                      "modes": list(mv["modes"]), "decays": mv["decays"]}, seed)
                            for a in mv["alphas"] for seed in mv["seeds"]] if mv else []
+    md = c.get("md_dense")
+    out["md_dense"] = [Job.make("md.dense", {"alpha": a, "phi": p, "n": md["n"], "dim": d, "duration": dur}, seed)
+                       for d, alphas, dur in md["states"] for a in alphas for p in md["phis"]
+                       for seed in md["seeds"]] if md else []
     for jobs in out.values():
         for j in jobs:
             check_params(j.kind, j.parameters)
@@ -365,6 +373,32 @@ def _analyse_md(records, viscosity_records):
     return comps
 
 
+def _analyse_md_dense(records, fig_dir, formats):
+    """The dense states beside the Enskog theory at their packing fraction (primary) and the dilute one."""
+    from ..md import MDDenseResult
+    from ..md.dense import dense_figures
+
+    comps, rows = [], []
+    for rec in records:
+        r = MDDenseResult.from_dict(rec["results"])
+        note = f"phi = {r.phi:g}, N = {r.n}, {r.collisions:.3g} collisions"
+        for row in r.comparison():
+            if row["quantity"] == "Delta*_st":
+                continue
+            crit, ok = "", None
+            if r.phi <= 0.3:
+                limit = {"Z": 0.005, "T_st": 0.01, "eta_bar": 0.05}.get(row["quantity"])
+                if limit is not None:
+                    crit, ok = f"|dev| < {100 * limit:g} %", abs(row["dev_enskog"]) < limit
+            comps.append(Comparison("MD dense", f"{row['quantity']} (phi = {r.phi:g})", r.alpha, r.dim,
+                                    row["measured"], row["err"], row["enskog"], "Enskog (docs/enskog.md)", crit, ok,
+                                    note, alternatives={} if row["dilute"] is None else {"first-sonine": row["dilute"]},
+                                    primary="enskog"))
+            rows.append({"alpha": r.alpha, "phi": r.phi, "dim": r.dim, **row})
+    files = [f for f in dense_figures(rows, fig_dir, formats) if f.suffix != ".csv"] if rows else []
+    return comps, rows, files
+
+
 # ---------------------------------------------------------------------------------------- report
 _SECTION_TEXT = {
     "DSMC steady": (
@@ -391,6 +425,13 @@ _SECTION_TEXT = {
         "Exact event-driven dynamics of Delta-model hard disks at packing fraction 0.01 (the Boltzmann limit "
         "up to the Enskog factor chi ~ 1.02). Theory: the dilute first-Sonine steady state; Z against the "
         "Enskog equation of state with the Delta term."),
+    "MD dense": (
+        "## Event-driven MD: the dense Delta-model\n\n"
+        "Dense states (phi = 0.05 ... 0.4) by event-driven MD: Z from the collision virial, T_st, a2, and the shear "
+        "viscosity by the Einstein-Helfand route with the collisional momentum transfer (kappa for the elastic "
+        "gas), against the revised Enskog theory of docs/enskog.md at the same packing fraction (primary) and the "
+        "dilute first-Sonine theory. Criteria of the dense-theory issue for phi <= 0.3: Z within 0.5 %, T_st within "
+        "1 %, eta_bar within 5 %; a failure there is a measured departure from Enskog, reported as a result."),
     "MD shear": (
         "## Event-driven MD: shear viscosity\n\n"
         "Transverse-current autocorrelation, extrapolated to k -> 0, against the dilute first-Sonine eta_bar_st "
@@ -461,6 +502,8 @@ def _figure_section(name: str) -> str:
         return "DSMC relax"
     if name.startswith("viscosity"):
         return "DSMC shear"
+    if name.startswith("dense_"):
+        return "MD dense"
     return ""
 
 
@@ -493,7 +536,7 @@ def run_validation(out="results/validate", quick: bool = False, executor=None, *
     fig_dir = out / "figures"
     fig_dir.mkdir(parents=True, exist_ok=True)
     # longest jobs first, so that the pool ends with short ones
-    order = ("viscosity", "md_viscosity", "relax", "md_steady", "steady")
+    order = ("md_dense", "viscosity", "md_viscosity", "relax", "md_steady", "steady")
     jobs = [j for s in order for j in sections[s]]
     sweep = run_sweep(jobs, store, executor, max_workers=max_workers, retries=retries, progress=progress)
     recs = {s: _records(store, sections[s]) for s in sections}
@@ -503,13 +546,14 @@ def run_validation(out="results/validate", quick: bool = False, executor=None, *
     c_rel, collapses, f_rel = _analyse_relax(recs["relax"], fig_dir, formats)
     c_vis, visc_rows, visc_points, f_vis = _analyse_viscosity(recs["viscosity"], fig_dir, formats, ts)
     c_md = _analyse_md(recs["md_steady"], recs["md_viscosity"])
-    comps = c_st + c_rel + c_vis + c_md
+    c_dense, dense_rows, f_dense = _analyse_md_dense(recs["md_dense"], fig_dir, formats)
+    comps = c_st + c_rel + c_vis + c_md + c_dense
     if points:
         for dim in sorted({p["dim"] for p in points}):
             pts = [p for p in points if p["dim"] == dim]
             stem = "dsmc_vs_theory" if dim == 2 else f"dsmc_vs_theory_d{dim}"
             files += dsmc_vs_theory(pts, visc_points if dim == 2 else (), fig_dir, formats, dim=dim, name=stem)
-    files += f_rel + f_vis
+    files += f_rel + f_vis + f_dense
     all_recs = [r for rs in recs.values() for r in rs]
     cpu = sum(r["timings"].get("cpu_s", 0.0) for r in all_recs)
     wall = time.perf_counter() - start
@@ -524,6 +568,6 @@ def run_validation(out="results/validate", quick: bool = False, executor=None, *
     files.append(write_json(out / "validation.json", run_record(
         command, {"campaign": name, "definition": CAMPAIGNS[name], "theories": [t.describe() for t in ts.theories]},
         comparisons=rows, steady_points=points,
-        collapse=collapses, viscosity=visc_rows, info=info)))
+        collapse=collapses, viscosity=visc_rows, dense=dense_rows, info=info)))
     return ValidationReport(name, str(out), str(report), rows, sweep.total, sweep.ran, sweep.skipped,
                             sweep.failures, wall, cpu, [str(f) for f in files])

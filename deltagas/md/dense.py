@@ -12,6 +12,10 @@
   the slope taken over a window of lags in mean collision times (``eh_window``), averaged over the
   independent traceless components (xy, (xx - yy)/2 in d = 2; xy, xz, yz and the three normal-stress
   differences in d = 3); error bars from ``blocks`` blocks of the run;
+* the shear viscosity from the transverse current of the same trajectory (``modes``: k = 2 pi m / L), with its
+  k -> 0 extrapolation (:func:`deltagas.md.runs.transverse_fit`), and the transverse-velocity temperature
+  T_perp(k) = m <|j(k)|^2>/N over T: 1 without long-range velocity correlations, the condition under which the
+  Einstein-Helfand formula with the granular T and the current decay measure the same eta;
 * for the elastic gas (alpha = 1) the heat conductivity by the energy Helfand moment
   G_a = sum_i int (m v^2/2) v_a dt + sum_coll (de_1 - de_2)/2 r_12,a,  kappa = slope / (2 V T^2)
   (the total momentum is zero, so the enthalpy term vanishes), and the bulk viscosity from the trace
@@ -121,6 +125,9 @@ class MDDenseResult(ResultMixin):
     kappa: MeanErr | None
     kappa_bar: MeanErr | None
     eta_bulk_bar: MeanErr | None
+    eta_tc_bar: MeanErr | None
+    eta_tc_k: list
+    transverse_temperature: list
     theory: dict
     eh_window: list
     mean_free_path: float
@@ -149,6 +156,7 @@ class MDDenseResult(ResultMixin):
         rows = []
         for q, m, key in (("Z", self.Z, "z"), ("T_st", self.T, "T"), ("Delta*_st", self.delta_star, "delta_star"),
                           ("a2", self.a2, "a2"), ("eta_bar", self.eta_bar, "eta"),
+                          ("eta_bar (current)", self.eta_tc_bar, "eta"),
                           ("kappa_bar", self.kappa_bar, "kappa"), ("eta_bulk_bar", self.eta_bulk_bar, "eta_bulk")):
             if m is None or e.get(key) is None:
                 continue
@@ -167,6 +175,9 @@ class MDDenseResult(ResultMixin):
                          f"{dil:>12} {100 * r['dev_enskog']:>+11.3f}% {r['sigma_enskog']:>+7.1f}")
         lines.append(f"Einstein-Helfand window {self.eh_window[0]:g}-{self.eh_window[1]:g} collision times; "
                      f"kinetic part alone eta_bar = {self.eta_kinetic_bar.mean:.5g} +- {self.eta_kinetic_bar.err:.2g}")
+        for r in self.eta_tc_k:
+            lines.append(f"  transverse current k l = {r['k_l']:.3f}: eta_bar(k) = {r['eta_bar']:.5g} +- {r['err']:.2g}, "
+                         f"T_perp/T = {r['t_perp']:.4f} +- {r['t_perp_err']:.1g}")
         return "\n".join(lines)
 
 
@@ -189,9 +200,11 @@ def theory_values(alpha, phi, dim, chi=None) -> dict:
 class _DenseRunner(_Runner):
     kind = "md.dense"
 
-    def __init__(self, *a, **kw):
+    def __init__(self, *a, modes=(), **kw):
         super().__init__(*a, **kw)
         n, d = self.n_samples, self.engine.dim
+        self.modes = tuple(modes)
+        self.J = np.zeros((n, len(obs.transverse_modes(d, self.modes))), dtype=complex)
         self.rec = {k: np.zeros(n) for k in ("t", "T", "a2", "ncoll", "virial")}
         self.G = np.zeros((n, d, d))
         self.GK = np.zeros((n, d, d))
@@ -218,20 +231,22 @@ class _DenseRunner(_Runner):
         self.GK[s] = ts["kinetic_stress"]
         self.G[s] = ts["kinetic_stress"] + ts["collisional_stress"]
         self.Q[s] = ts["kinetic_heat"] + ts["collisional_heat"]
+        if self.modes:
+            self.J[s] = obs.transverse_currents(e.positions, e.velocities, e.box, self.modes)
 
     def arrays(self):
         d = {f"rec_{k}": v for k, v in self.rec.items()}
-        d.update({"G": self.G, "GK": self.GK, "Q": self.Q})
+        d.update({"G": self.G, "GK": self.GK, "Q": self.Q, "J": self.J})
         return d
 
     def load_arrays(self, d):
         for k in self.rec:
             self.rec[k] = np.array(d[f"rec_{k}"])
-        self.G, self.GK, self.Q = np.array(d["G"]), np.array(d["GK"]), np.array(d["Q"])
+        self.G, self.GK, self.Q, self.J = (np.array(d[k]) for k in ("G", "GK", "Q", "J"))
 
 
 def run_dense(alpha, phi, n, dim=2, delta=None, *, seed=0, mass=1.0, sigma=1.0, equilibration=None,
-              duration=None, sample_every=None, blocks=None, eh_window=None, chi=None, progress=False,
+              duration=None, sample_every=None, blocks=None, eh_window=None, modes=None, chi=None, progress=False,
               checkpoint=None, checkpoint_every=None, resume=False, configuration=None,
               _stop_after=None) -> MDDenseResult | None:
     """Measure a dense homogeneous state of the Delta-model by event-driven MD (module docstring).
@@ -248,6 +263,9 @@ def run_dense(alpha, phi, n, dim=2, delta=None, *, seed=0, mass=1.0, sigma=1.0, 
         Blocks of the error analysis (default ``config.MD_DENSE_BLOCKS``).
     eh_window : (float, float)
         Lags (collision times) over which the Helfand slope is taken (default ``config.MD_DENSE_EH_WINDOW``).
+    modes : sequence of int
+        Transverse-current wave numbers k = 2 pi m / L sampled in the same run (default
+        ``config.MD_DENSE_MODES``; ``()`` for none).
     chi : optional
         Contact value of the Enskog theory the result is set beside (default: the equation of state's).
     checkpoint, checkpoint_every, resume
@@ -267,6 +285,8 @@ def run_dense(alpha, phi, n, dim=2, delta=None, *, seed=0, mass=1.0, sigma=1.0, 
     sample_every = check_positive(config.MD_DENSE_SAMPLE if sample_every is None else sample_every, "sample_every")
     blocks = int(config.MD_DENSE_BLOCKS if blocks is None else blocks)
     window = tuple(float(w) for w in (config.MD_DENSE_EH_WINDOW if eh_window is None else eh_window))
+    modes = tuple(int(m) for m in (config.MD_DENSE_MODES if modes is None else modes))
+    obs.transverse_modes(dim, modes)
     if equilibration < 0:
         raise ValueError(f"equilibration must be >= 0, got {equilibration:g}")
     if blocks < 2:
@@ -282,7 +302,7 @@ def run_dense(alpha, phi, n, dim=2, delta=None, *, seed=0, mass=1.0, sigma=1.0, 
     samples = int(math.ceil(duration / sample_every))
     params = {"alpha": alpha, "delta": delta, "phi": phi, "n": n, "dim": dim, "seed": int(seed), "mass": mass,
               "sigma": sigma, "equilibration": equilibration, "duration": duration, "sample_every": sample_every,
-              "blocks": blocks, "configuration": configuration is not None}
+              "blocks": blocks, "modes": list(modes), "configuration": configuration is not None}
     every = int(checkpoint_every or max(1, (n_equil + samples) // 20))
     if resume:
         if checkpoint is None:
@@ -294,7 +314,7 @@ def run_dense(alpha, phi, n, dim=2, delta=None, *, seed=0, mass=1.0, sigma=1.0, 
             raise ValueError(f"configuration has n={conf.n}, dim={conf.dim}; the run asks n={n}, dim={dim}")
         eng = EventDrivenMD.from_configuration(conf, alpha=alpha, delta=delta)
     runner = _DenseRunner(eng, dt, n_equil, samples, params, checkpoint, every, progress,
-                          f"md dense alpha={alpha:g} phi={phi:g}")
+                          f"md dense alpha={alpha:g} phi={phi:g}", modes=modes)
     if resume:
         runner.resume()
     if not runner.loop(_stop_after):
@@ -347,13 +367,32 @@ def _dense_result(runner, alpha, delta, phi, n, dim, seed, mass, sigma, chi, tau
     chi_e = float(obs.chi_eos(phi, dim)) if chi is None else float(chi)
     lam = (math.sqrt(2) * math.gamma((dim + 1) / 2)
            / (2 * math.pi ** ((dim - 1) / 2) * dens * sigma ** (dim - 1) * chi_e))
+    eta_tc = None
+    tc_k, t_perp = [], []
+    if runner.modes:
+        from .runs import transverse_fit
+
+        L = float(e.box[0])
+        k = np.array([2 * math.pi * m / L for m in runner.modes])
+        guess = th["enskog"]["eta"] * e0
+        *_, tc_eta, tc_err, eta_tc = transverse_fit(runner.J, dim, runner.modes, k, n, mass * dens, dt, tau,
+                                                    blocks, guess)
+        eta_tc = MeanErr(eta_tc.mean / e0, eta_tc.err / e0, blocks)
+        triples = obs.transverse_modes(dim, runner.modes)
+        for q, m in enumerate(runner.modes):
+            cols = [i for i, (_, _, mm) in enumerate(triples) if mm == m]
+            tp = block_average(mass * np.mean(np.abs(runner.J[:, cols]) ** 2, axis=1) / (n * r["T"]), blocks)
+            t_perp.append(tp)
+            tc_k.append({"m": m, "k_l": float(k[q] * lam), "eta_bar": float(tc_eta[q] / e0),
+                         "err": float(tc_err[q] / e0), "t_perp": tp.mean, "t_perp_err": tp.err})
     ev = e.n_events - runner.events0
     return MDDenseResult(
         alpha=alpha, delta=delta, dim=dim, n=n, phi=phi, seed=int(seed), T=Tm,
         delta_star=MeanErr(ds, ds * Tm.err / (2 * T), Tm.n), a2=a2, Z=block_average(Z, blocks),
         chi_virial=block_average(chi_p, blocks), eta=eta, eta_bar=MeanErr(eta.mean / e0, eta.err / e0, blocks),
         eta_kinetic_bar=MeanErr(eta_k.mean / e0, eta_k.err / e0, blocks), kappa=kappa, kappa_bar=kappa_bar,
-        eta_bulk_bar=eta_bulk_bar, theory=th, eh_window=list(window), mean_free_path=lam,
+        eta_bulk_bar=eta_bulk_bar, eta_tc_bar=eta_tc, eta_tc_k=tc_k, transverse_temperature=t_perp, theory=th,
+        eh_window=list(window), mean_free_path=lam,
         samples=runner.n_samples, blocks=blocks, sample_time=dt, collision_time=tau,
         collisions=int(e.n_collisions - runner.coll0), events=int(ev), wall_s=runner.wall,
         events_per_s=ev / runner.wall if runner.wall > 0 else float("nan"), _helfand=hel)

@@ -558,41 +558,12 @@ def _viscosity_result(runner, alpha, delta, phi, n, dim, seed, mass, sigma, theo
     from ..theory import eta0
 
     modes = runner.modes
-    triples = obs.transverse_modes(dim, modes)
     k = np.array([2 * math.pi * m / L for m in modes])
-    S = runner.n_samples
     Tm = block_average(runner.T, blocks)
     rho = mass * dens
-    # fit windows from the whole run: from 2 collision times to where C/C(0) first drops below the level
     eta_guess = float(eta0(theory["T"], mass, sigma, dim)) * theory["eta"] * float(obs.enskog_viscosity_ratio(phi, dim))
-    max_lag = min(S // blocks - 1, int(math.ceil(4.0 * rho / (eta_guess * k.min() ** 2) / dt)))
-    Cw = _corr_by_mode(runner.J, triples, modes, n, max_lag)
-    t = np.arange(max_lag + 1) * dt
-    level = config.MD_VISC_FIT_LEVEL
-    windows = []
-    for row in Cw:
-        r = row / row[0]
-        below = np.nonzero(r < level)[0]
-        t_max = t[below[0]] if below.size else t[-1]
-        windows.append((min(2.0 * tau, 0.25 * t_max), t_max))
-    rates = np.zeros((blocks, len(modes)))
-    m_blk = S // blocks
-    for b in range(blocks):
-        Cb = _corr_by_mode(runner.J[b * m_blk:(b + 1) * m_blk], triples, modes, n, max_lag)
-        for q, row in enumerate(Cb):
-            rates[b, q] = obs.fit_decay(t, row / row[0], *windows[q])[0]
-    rate_whole = np.array([obs.fit_decay(t, row / row[0], *windows[q])[0] for q, row in enumerate(Cw)])
-    eta_blk = rho * rates / k**2
-    eta_k = rho * rate_whole / k**2
-    eta_k_err = eta_blk.std(axis=0, ddof=1) / math.sqrt(blocks)
-    if len(modes) >= 2:
-        A = np.vstack([np.ones_like(k), k**2]).T
-        w = 1.0 / np.maximum(eta_k_err, 1e-300)
-        coef = np.linalg.lstsq(A * w[:, None], eta_k * w, rcond=None)[0]
-        per_block = np.array([np.linalg.lstsq(A * w[:, None], eb * w, rcond=None)[0][0] for eb in eta_blk])
-        eta = MeanErr(float(coef[0]), float(per_block.std(ddof=1) / math.sqrt(blocks)), blocks)
-    else:
-        eta = MeanErr(float(eta_k[0]), float(eta_k_err[0]), blocks)
+    t, Cw, windows, rate_whole, rates, eta_k, eta_k_err, eta = transverse_fit(
+        runner.J, dim, modes, k, n, rho, dt, tau, blocks, eta_guess)
     e0 = float(eta0(Tm.mean, mass, sigma, dim))
     ds = delta * math.sqrt(mass / (2 * Tm.mean))
     chi = float(obs.chi_eos(phi, dim))
@@ -607,6 +578,48 @@ def _viscosity_result(runner, alpha, delta, phi, n, dim, seed, mass, sigma, theo
         delta_star=MeanErr(ds, ds * Tm.err / (2 * Tm.mean), Tm.n), k=k.tolist(), rate=rate_whole.tolist(),
         rate_err=(rates.std(axis=0, ddof=1) / math.sqrt(blocks)).tolist(), eta_k=eta_k.tolist(),
         eta_k_err=eta_k_err.tolist(), eta=eta, eta_bar=MeanErr(eta.mean / e0, eta.err / e0, eta.n),
-        eta_bar_k=(eta_k / e0).tolist(), theory=th, mean_free_path=lam, samples=S, blocks=blocks, sample_time=dt,
-        fit_window=[list(w) for w in windows], collisions=int(runner.engine.n_collisions - runner.coll0),
-        wall_s=runner.wall, _correlation={"t": t, "C": Cw / Cw[:, :1]})
+        eta_bar_k=(eta_k / e0).tolist(), theory=th, mean_free_path=lam, samples=runner.n_samples, blocks=blocks,
+        sample_time=dt, fit_window=[list(w) for w in windows],
+        collisions=int(runner.engine.n_collisions - runner.coll0), wall_s=runner.wall,
+        _correlation={"t": t, "C": Cw / Cw[:, :1]})
+
+
+def transverse_fit(J, dim, modes, k, n, rho, dt, tau, blocks, eta_guess):
+    """The transverse-current analysis of a series J (samples x the triples of
+    :func:`observables.transverse_modes`) sampled every ``dt``: C(k, t) per mode, its exponential fit from
+    2 collision times (``tau``) to where C/C(0) first drops below ``config.MD_VISC_FIT_LEVEL``, the same fit
+    on ``blocks`` blocks, eta(k) = rho Gamma/k^2 and its k -> 0 extrapolation (linear in k^2, weighted).
+    ``eta_guess`` sets the longest lag.  Returns (t, C, windows, rates of the whole run, rates per block,
+    eta_k, eta_k_err, eta)."""
+    triples = obs.transverse_modes(dim, modes)
+    S = J.shape[0]
+    # fit windows from the whole run: from 2 collision times to where C/C(0) first drops below the level
+    max_lag = min(S // blocks - 1, int(math.ceil(4.0 * rho / (eta_guess * k.min() ** 2) / dt)))
+    Cw = _corr_by_mode(J, triples, modes, n, max_lag)
+    t = np.arange(max_lag + 1) * dt
+    level = config.MD_VISC_FIT_LEVEL
+    windows = []
+    for row in Cw:
+        r = row / row[0]
+        below = np.nonzero(r < level)[0]
+        t_max = t[below[0]] if below.size else t[-1]
+        windows.append((min(2.0 * tau, 0.25 * t_max), t_max))
+    rates = np.zeros((blocks, len(modes)))
+    m_blk = S // blocks
+    for b in range(blocks):
+        Cb = _corr_by_mode(J[b * m_blk:(b + 1) * m_blk], triples, modes, n, max_lag)
+        for q, row in enumerate(Cb):
+            rates[b, q] = obs.fit_decay(t, row / row[0], *windows[q])[0]
+    rate_whole = np.array([obs.fit_decay(t, row / row[0], *windows[q])[0] for q, row in enumerate(Cw)])
+    eta_blk = rho * rates / k**2
+    eta_k = rho * rate_whole / k**2
+    eta_k_err = eta_blk.std(axis=0, ddof=1) / math.sqrt(blocks)
+    if len(modes) >= 2:
+        A = np.vstack([np.ones_like(k), k**2]).T
+        w = 1.0 / np.maximum(eta_k_err, 1e-300)
+        coef = np.linalg.lstsq(A * w[:, None], eta_k * w, rcond=None)[0]
+        per_block = np.array([np.linalg.lstsq(A * w[:, None], eb * w, rcond=None)[0][0] for eb in eta_blk])
+        eta = MeanErr(float(coef[0]), float(per_block.std(ddof=1) / math.sqrt(blocks)), blocks)
+    else:
+        eta = MeanErr(float(eta_k[0]), float(eta_k_err[0]), blocks)
+    return t, Cw, windows, rate_whole, rates, eta_k, eta_k_err, eta
