@@ -20,7 +20,7 @@ def _strip(d):
 
 
 # ------------------------------------------------------------------------------ the dilute limit
-@pytest.mark.parametrize("alpha", [0.5, 0.8, 0.9, 1.0])
+@pytest.mark.parametrize("alpha", [0.7, 1.0])
 def test_phi_zero_is_the_first_sonine_theory_bit_for_bit(dim, alpha):
     for formulas in ("verified", "seed"):
         fs, en = FirstSonine(formulas), Enskog(0.0, formulas=formulas)

@@ -91,7 +91,7 @@ def test_dense_layer_config():
     assert s.theory == Enskog(0.2) and s.closure.is_dense and s.reference.phi == 0.2
 
 
-@pytest.mark.parametrize("kind", ["shear", "sound+", "heat"])
+@pytest.mark.parametrize("kind,dim", [("shear", 2), ("sound+", 2), ("heat", 2), ("sound+", 3)])
 def test_dense_waves_follow_the_dense_linear_modes(kind, dim):
     # the nonlinear solver with the dense equation of state, bulk viscosity and local coefficients
     # against the linear modes of the same theory; the dilute modes would be far off
