@@ -40,9 +40,8 @@ from .._validation import check_alpha, check_delta, check_dim, check_positive
 from .._version import __version__
 from ..stats import MeanErr, block_average
 from . import observables as obs
-from .engine import EventDrivenMD
-from .initial import _check_n, _check_phi, random_configuration
-from .runs import _collision_time, _placeholder_engine, _Runner, _state_point
+from .initial import _check_n, _check_phi
+from .runs import _collision_time, _drive, _Runner, _start_engine, _state_point
 
 
 # ------------------------------------------------------------------------------ Helfand analysis
@@ -304,20 +303,10 @@ def run_dense(alpha, phi, n, dim=2, delta=None, *, seed=0, mass=1.0, sigma=1.0, 
               "sigma": sigma, "equilibration": equilibration, "duration": duration, "sample_every": sample_every,
               "blocks": blocks, "modes": list(modes), "configuration": configuration is not None}
     every = int(checkpoint_every or max(1, (n_equil + samples) // 20))
-    if resume:
-        if checkpoint is None:
-            raise ValueError("resume needs a checkpoint path")
-        eng = _placeholder_engine(n, dim, phi, sigma)
-    else:
-        conf = configuration or random_configuration(n, phi, dim, t0, sigma, mass, seed)
-        if conf.n != n or conf.dim != dim:
-            raise ValueError(f"configuration has n={conf.n}, dim={conf.dim}; the run asks n={n}, dim={dim}")
-        eng = EventDrivenMD.from_configuration(conf, alpha=alpha, delta=delta)
+    eng = _start_engine(resume, checkpoint, configuration, n, phi, dim, t0, sigma, mass, seed, alpha, delta)
     runner = _DenseRunner(eng, dt, n_equil, samples, params, checkpoint, every, progress,
                           f"md dense alpha={alpha:g} phi={phi:g}", modes=modes)
-    if resume:
-        runner.resume()
-    if not runner.loop(_stop_after):
+    if not _drive(runner, resume, _stop_after):
         return None
     return _dense_result(runner, alpha, delta, phi, n, dim, seed, mass, sigma, chi, tau, dt, blocks, window)
 

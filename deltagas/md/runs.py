@@ -316,22 +316,32 @@ def run_steady(alpha, phi, n, dim=2, delta=None, *, seed=0, mass=1.0, sigma=1.0,
               "blocks": blocks, "msd": bool(msd), "configuration": configuration is not None}
     every = int(checkpoint_every or max(1, (n_equil + samples) // 20))
     msd_lag = max(1, samples // 4) if msd else 0
+    eng = _start_engine(resume, checkpoint, configuration, n, phi, dim, t0, sigma, mass, seed, alpha, delta)
+    runner = _SteadyRunner(eng, dt, n_equil, samples, params, checkpoint,
+                           every, progress, f"md steady alpha={alpha:g} phi={phi:g}", blocks=blocks, msd_lag=msd_lag)
+    if not _drive(runner, resume, _stop_after):
+        return None
+    return _steady_result(runner, alpha, delta, phi, n, dim, seed, mass, sigma, theory, tau, dt, n_equil)
+
+
+def _drive(runner, resume, stop_after):
+    """Resume the runner from its checkpoint if asked, and run it; False if it stopped early."""
+    if resume:
+        runner.resume()
+    return runner.loop(stop_after)
+
+
+def _start_engine(resume, checkpoint, configuration, n, phi, dim, t0, sigma, mass, seed, alpha, delta):
+    """The engine a run starts from: a placeholder when it resumes from ``checkpoint`` (replaced by
+    :meth:`_Runner.resume`), else a new one from ``configuration`` or a random configuration at T0."""
     if resume:
         if checkpoint is None:
             raise ValueError("resume needs a checkpoint path")
-        eng = None
-    else:
-        conf = configuration or random_configuration(n, phi, dim, t0, sigma, mass, seed)
-        if conf.n != n or conf.dim != dim:
-            raise ValueError(f"configuration has n={conf.n}, dim={conf.dim}; the run asks n={n}, dim={dim}")
-        eng = EventDrivenMD.from_configuration(conf, alpha=alpha, delta=delta)
-    runner = _SteadyRunner(eng or _placeholder_engine(n, dim, phi, sigma), dt, n_equil, samples, params, checkpoint,
-                           every, progress, f"md steady alpha={alpha:g} phi={phi:g}", blocks=blocks, msd_lag=msd_lag)
-    if resume:
-        runner.resume()
-    if not runner.loop(_stop_after):
-        return None
-    return _steady_result(runner, alpha, delta, phi, n, dim, seed, mass, sigma, theory, tau, dt, n_equil)
+        return _placeholder_engine(n, dim, phi, sigma)
+    conf = configuration or random_configuration(n, phi, dim, t0, sigma, mass, seed)
+    if conf.n != n or conf.dim != dim:
+        raise ValueError(f"configuration has n={conf.n}, dim={conf.dim}; the run asks n={n}, dim={dim}")
+    return EventDrivenMD.from_configuration(conf, alpha=alpha, delta=delta)
 
 
 def _placeholder_engine(n, dim, phi, sigma):
@@ -532,18 +542,10 @@ def run_viscosity(alpha, phi, n, dim=2, delta=None, *, modes=None, seed=0, mass=
               "sigma": sigma, "equilibration": equilibration, "decays": decays, "samples_per_decay": spd,
               "blocks": blocks, "modes": list(modes), "configuration": configuration is not None}
     every = int(checkpoint_every or max(1, (n_equil + samples) // 20))
-    if resume:
-        if checkpoint is None:
-            raise ValueError("resume needs a checkpoint path")
-        eng = _placeholder_engine(n, dim, phi, sigma)
-    else:
-        conf = configuration or random_configuration(n, phi, dim, t0, sigma, mass, seed)
-        eng = EventDrivenMD.from_configuration(conf, alpha=alpha, delta=delta)
+    eng = _start_engine(resume, checkpoint, configuration, n, phi, dim, t0, sigma, mass, seed, alpha, delta)
     runner = _ViscosityRunner(eng, dt, n_equil, samples, params, checkpoint, every, progress,
                               f"md viscosity alpha={alpha:g} phi={phi:g}", modes=modes)
-    if resume:
-        runner.resume()
-    if not runner.loop(_stop_after):
+    if not _drive(runner, resume, _stop_after):
         return None
     return _viscosity_result(runner, alpha, delta, phi, n, dim, seed, mass, sigma, theory, tau, dt, blocks, L, dens)
 

@@ -38,7 +38,7 @@ from .._results import ResultMixin
 from .._validation import check_alpha, check_delta_star, check_dim
 from ..model import collide
 from ..theory import enskog as E
-from .montecarlo import _sphere_area, stream
+from .montecarlo import _sphere_area, draw_pairs, sample_mean, stream
 from ._common import check_count
 
 PARTS = ("1", "a2", "xi")
@@ -356,7 +356,7 @@ def _parts_of(fn, b):
     return np.stack([f00, fa, fx])
 
 
-def montecarlo_dense(name, alpha, delta_star, dim, samples=400_000, seed=0, batch=50_000) -> DenseResult:
+def montecarlo_dense(name, alpha, delta_star, dim, samples=400_000, seed=0) -> DenseResult:
     """Monte Carlo value of a dense shape function (all three parts) beside its closed form."""
     q = get_dense(name)
     alpha, dim = check_alpha(alpha), check_dim(dim)
@@ -364,26 +364,13 @@ def montecarlo_dense(name, alpha, delta_star, dim, samples=400_000, seed=0, batc
     samples = check_count(samples, "samples", 2)
     rng = stream(seed, "dense_" + name, alpha, x, dim)
     area_half = 0.5 * _sphere_area(dim)
-    n_tot, mean, m2 = 0, np.zeros(3), np.zeros(3)
-    done = 0
-    while done < samples:
-        m = min(batch, samples - done)
-        done += m
-        c1 = rng.normal(0.0, math.sqrt(0.5), size=(m, dim))
-        c2 = rng.normal(0.0, math.sqrt(0.5), size=(m, dim))
-        sig = rng.standard_normal((m, dim))
-        sig /= np.linalg.norm(sig, axis=-1, keepdims=True)
-        sig *= np.where(np.sum((c1 - c2) * sig, axis=-1) > 0.0, -1.0, 1.0)[:, None]
-        xs = area_half * _parts_of(q.numeric, _Batch(c1, c2, sig, alpha, x, dim))
-        bm = xs.mean(axis=1)
-        bm2 = ((xs - bm[:, None]) ** 2).sum(axis=1)
-        n_new = n_tot + m
-        delta = bm - mean
-        mean = mean + delta * (m / n_new)
-        m2 = m2 + bm2 + delta**2 * (n_tot * m / n_new)
-        n_tot = n_new
+
+    def batch(m):
+        c1, c2, sig, _ = draw_pairs(rng, m, dim)
+        return area_half * _parts_of(q.numeric, _Batch(c1, c2, sig, alpha, x, dim))
+
+    mean, err = sample_mean(batch, samples, 3)
     k = q.factor(dim)
-    err = np.sqrt(m2 / (n_tot - 1) / n_tot)
     return DenseResult(quantity=name, method="montecarlo", dim=dim, alpha=alpha, delta_star=x,
                        closed=closed_parts(name, alpha, x, dim), values=tuple(float(v) for v in k * mean),
                        errors=tuple(float(e) for e in abs(k) * err), settings={"samples": samples, "seed": seed})

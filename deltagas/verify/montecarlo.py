@@ -52,27 +52,29 @@ def stream(seed, integrand: str, alpha: float, delta_star: float, dim: int) -> n
     return np.random.Generator(np.random.PCG64(np.random.SeedSequence(entropy=seed, spawn_key=key)))
 
 
-def _estimate(integrand, alpha, delta_star, dim, samples, seed):
-    """Mean and standard error of the two a2-parts of Coll[integrand]."""
-    rng = stream(seed, integrand, alpha, delta_star, dim)
-    fn = INTEGRANDS[integrand]
-    area_half = 0.5 * _sphere_area(dim)
+def draw_pairs(rng, b, dim):
+    """A batch of b (c1, c2, sigma): reduced-Maxwellian velocities and sigma uniform on the approaching
+    hemisphere (c12 . sigma < 0), with gn = c12 . sigma of the original draw (|gn| the normal speed)."""
+    c1 = rng.normal(0.0, math.sqrt(0.5), size=(b, dim))
+    c2 = rng.normal(0.0, math.sqrt(0.5), size=(b, dim))
+    sig = rng.standard_normal((b, dim))
+    sig /= np.linalg.norm(sig, axis=-1, keepdims=True)
+    gn = np.sum((c1 - c2) * sig, axis=-1)
+    sig *= np.where(gn > 0.0, -1.0, 1.0)[:, None]  # onto the approaching hemisphere
+    return c1, c2, sig, gn
+
+
+def sample_mean(batches, samples, width):
+    """Mean and standard error of the mean of the rows of ``batches(b)`` (an array (width, b) per call, for
+    batches of at most :data:`BATCH` samples, ``samples`` in all), by Chan's pairwise update."""
     n_tot = 0
-    mean = np.zeros(2)
-    m2 = np.zeros(2)
+    mean = np.zeros(width)
+    m2 = np.zeros(width)
     done = 0
     while done < samples:
         b = min(BATCH, samples - done)
         done += b
-        c1 = rng.normal(0.0, math.sqrt(0.5), size=(b, dim))
-        c2 = rng.normal(0.0, math.sqrt(0.5), size=(b, dim))
-        sig = rng.standard_normal((b, dim))
-        sig /= np.linalg.norm(sig, axis=-1, keepdims=True)
-        gn = np.sum((c1 - c2) * sig, axis=-1)
-        sig *= np.where(gn > 0.0, -1.0, 1.0)[:, None]  # onto the approaching hemisphere
-        c1p, c2p = collide(c1, c2, sig, alpha, delta_star)  # (2.7)-(2.8)
-        w = area_half * np.abs(gn)
-        x = np.stack([w * f for f in fn(Pair(c1, c2, c1p, c2p, dim))])  # (2, b)
+        x = batches(b)
         bm = x.mean(axis=1)
         bm2 = ((x - bm[:, None]) ** 2).sum(axis=1)
         n_new = n_tot + b
@@ -80,8 +82,23 @@ def _estimate(integrand, alpha, delta_star, dim, samples, seed):
         mean = mean + delta * (b / n_new)
         m2 = m2 + bm2 + delta**2 * (n_tot * b / n_new)
         n_tot = n_new
-    var = m2 / (n_tot - 1) if n_tot > 1 else np.full(2, math.inf)
+    var = m2 / (n_tot - 1) if n_tot > 1 else np.full(width, math.inf)
     return mean, np.sqrt(var / n_tot)
+
+
+def _estimate(integrand, alpha, delta_star, dim, samples, seed):
+    """Mean and standard error of the two a2-parts of Coll[integrand]."""
+    rng = stream(seed, integrand, alpha, delta_star, dim)
+    fn = INTEGRANDS[integrand]
+    area_half = 0.5 * _sphere_area(dim)
+
+    def batch(b):
+        c1, c2, sig, gn = draw_pairs(rng, b, dim)
+        c1p, c2p = collide(c1, c2, sig, alpha, delta_star)  # (2.7)-(2.8)
+        w = area_half * np.abs(gn)
+        return np.stack([w * f for f in fn(Pair(c1, c2, c1p, c2p, dim))])  # (2, b)
+
+    return sample_mean(batch, samples, 2)
 
 
 def montecarlo_integrals(keys, alpha, delta_star, dim, samples=None, seed=0) -> dict:
