@@ -110,6 +110,6 @@ def test_hydro_run_bad_config_exits_2_naming_the_key(capsys, tmp_path, patch, na
 
 
 def test_examples_are_valid(capsys):
-    for name in ("hydro_shear_wave", "hydro_density_wave", "hydro_2d_noise"):
+    for name in ("hydro_shear_wave", "hydro_density_wave", "hydro_2d_noise", "hydro_dense_sound"):
         rc, out, err = run(capsys, "hydro", "check", str(EXAMPLES / f"{name}.toml"))
         assert rc == 0, err
