@@ -4,6 +4,7 @@ so the script can be stopped (or killed by ``timeout``) and restarted; finished 
 
     python scripts/md_dense_campaign.py run [--out results/dense] [--workers 2] [--only eh2|eh3|tc]
     python scripts/md_dense_campaign.py report [--out results/dense]        # tables (markdown) and figures
+    python scripts/md_dense_campaign.py theory                              # the Enskog predictions of the points
 
 Points (see :data:`POINTS`): Einstein-Helfand runs (``run_dense``) for d = 2 at alpha = 0.8, 0.9, 1 and
 phi = 0.05, 0.1, 0.2, 0.3, 0.4, for d = 3 at alpha = 0.9; transverse-current runs (``run_viscosity``) for the
@@ -115,15 +116,29 @@ def report(args):
         print("\nfigures: " + ", ".join(str(f) for f in files))
 
 
+def theory(args):
+    from deltagas.theory import Enskog, steady_state
+
+    print("| d | alpha | phi | Delta*_st | Z | eta_bar | eta_b/eta0 | kappa_bar | mu_bar | zeta_U | dilute eta_bar, kappa_bar |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for d, alphas in ((2, (0.8, 0.9, 1.0)), (3, (0.9,))):
+        for a in alphas:
+            dil = steady_state(a, d, "normal")
+            for phi in PHIS:
+                st = steady_state(a, d, "normal", theory=Enskog(phi))
+                print(f"| {d} | {a:g} | {phi:g} | {st.delta_star:.6f} | {st.z:.5f} | {st.eta:.4f} | {st.eta_bulk:.4f} | "
+                      f"{st.kappa:.4f} | {st.mu:.4f} | {st.zeta1:.5f} | {dil.eta:.4f}, {dil.kappa:.4f} |")
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("what", choices=("run", "report"))
+    p.add_argument("what", choices=("run", "report", "theory"))
     p.add_argument("--out", default="results/dense")
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--only", default=None, choices=("eh2", "eh3", "tc", "fs"))
     p.add_argument("--figures", action="store_true", help="report: also write the figures")
     args = p.parse_args(argv)
-    (run if args.what == "run" else report)(args)
+    {"run": run, "report": report, "theory": theory}[args.what](args)
 
 
 if __name__ == "__main__":
