@@ -16,8 +16,11 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 import time
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 PHIS = (0.05, 0.1, 0.2, 0.3, 0.4)
 
