@@ -30,12 +30,10 @@ POINTS = (
      for a in (0.9, 0.8, 1.0) for p in PHIS]
     + [("eh3", f"eh_d3_a0.9_phi{p:g}", "dense", dict(alpha=0.9, phi=p, n=1000, dim=3, duration=30000.0, seed=12))
        for p in PHIS]
-    + [("tc", "tc_d2_a0.9_phi0.2", "viscosity",
-        dict(alpha=0.9, phi=0.2, n=4000, dim=2, modes=(2, 3, 4), decays=600.0, blocks=10, seed=13)),
-       ("tc", "tc_d2_a1_phi0.2", "viscosity",
-        dict(alpha=1.0, phi=0.2, n=4000, dim=2, modes=(2, 3, 4), decays=600.0, blocks=10, seed=14)),
+    + [("tc", "tc_d2_a0.9_phi0.05", "viscosity",  # k l = 0.13, 0.26, 0.39: the case the dilute campaign left open
+        dict(alpha=0.9, phi=0.05, n=4000, dim=2, modes=(1, 2, 3), decays=300.0, blocks=10, seed=13)),
        ("fs", "eh_d2_a0.9_phi0.2_n4000", "dense",
-        dict(alpha=0.9, phi=0.2, n=4000, dim=2, duration=30000.0, seed=15))]
+        dict(alpha=0.9, phi=0.2, n=4000, dim=2, duration=20000.0, seed=15))]
 )
 
 
