@@ -149,6 +149,18 @@ class MDDenseResult(ResultMixin):
         Einstein-Helfand ratio, whose plateau is the coefficient."""
         return self._helfand
 
+    @property
+    def eta_hydro_bar(self) -> MeanErr | None:
+        """The Einstein-Helfand viscosity with the transverse-momentum temperature of the smallest k instead of
+        the granular T: eta_EH T / T_perp(k_1).  For the hydrodynamic transverse mode, stationarity gives
+        m <|j(k)|^2>/N = int <J J> dt / (V eta) at small k, so this is the viscosity that damps shear waves
+        (the current's), also where the steady state has long-range velocity correlations (T_perp != T)."""
+        if not self.eta_tc_k:
+            return None
+        tp, dtp = self.eta_tc_k[0]["t_perp"], self.eta_tc_k[0]["t_perp_err"]
+        v = self.eta_bar.mean / tp
+        return MeanErr(v, v * math.hypot(self.eta_bar.err / self.eta_bar.mean, dtp / tp), self.blocks)
+
     def comparison(self) -> list[dict]:
         """Rows (quantity, measured, err, enskog, dilute, deviation in sigma from Enskog)."""
         e, d = self.theory["enskog"], self.theory["dilute"]
@@ -156,6 +168,7 @@ class MDDenseResult(ResultMixin):
         for q, m, key in (("Z", self.Z, "z"), ("T_st", self.T, "T"), ("Delta*_st", self.delta_star, "delta_star"),
                           ("a2", self.a2, "a2"), ("eta_bar", self.eta_bar, "eta"),
                           ("eta_bar (current)", self.eta_tc_bar, "eta"),
+                          ("eta_bar (EH T/T_perp)", self.eta_hydro_bar, "eta"),
                           ("kappa_bar", self.kappa_bar, "kappa"), ("eta_bulk_bar", self.eta_bulk_bar, "eta_bulk")):
             if m is None or e.get(key) is None:
                 continue
