@@ -24,17 +24,20 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 PHIS = (0.05, 0.1, 0.2, 0.3, 0.4)
 
-#: (group, tag, kind, keywords)
+#: (group, tag, kind, keywords), in the order they run (most informative first on a shared machine)
+_ORDER = (("eh2", 0.9), ("eh2", 1.0), ("eh3", 0.9), ("eh2", 0.8))
 POINTS = (
     [("eh2", f"eh_d2_a{a:g}_phi{p:g}", "dense", dict(alpha=a, phi=p, n=1000, dim=2, duration=60000.0, seed=11))
      for a in (0.9, 0.8, 1.0) for p in PHIS]
-    + [("eh3", f"eh_d3_a0.9_phi{p:g}", "dense", dict(alpha=0.9, phi=p, n=1000, dim=3, duration=30000.0, seed=12))
+    + [("eh3", f"eh_d3_a0.9_phi{p:g}", "dense", dict(alpha=0.9, phi=p, n=1000, dim=3, duration=20000.0, seed=12))
        for p in PHIS]
     + [("tc", "tc_d2_a0.9_phi0.05", "viscosity",  # k l = 0.13, 0.26, 0.39: the case the dilute campaign left open
         dict(alpha=0.9, phi=0.05, n=4000, dim=2, modes=(1, 2, 3), decays=300.0, blocks=10, seed=13)),
        ("fs", "eh_d2_a0.9_phi0.2_n4000", "dense",
         dict(alpha=0.9, phi=0.2, n=4000, dim=2, duration=20000.0, seed=15))]
 )
+POINTS = sorted(POINTS, key=lambda p: (_ORDER.index((p[0], p[3]["alpha"])) if (p[0], p[3]["alpha"]) in _ORDER
+                                       else len(_ORDER), abs(p[3]["phi"] - 0.2)))
 
 
 def _run_point(args):
