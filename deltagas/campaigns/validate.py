@@ -62,6 +62,7 @@ CAMPAIGNS: dict[str, dict] = {
         "distribution": {"alpha": 0.8, "dims": (2, 3), "n": 100_000, "replicas": 2, "seed": 31},
         "heat": {"points": {(0.8, 2): HEAT_QUICK}, "replicas": 32, "kicks": 8,
                  "gap": {"n": 10_000, "replicas": 16, "kicks": 8}, "seed": 31},
+        "md_dense": None,
     },
     "full": {
         "steady": {"alphas": (0.5, 0.6, 0.7, 0.8, 0.9, 0.95), "dims": (2, 3), "n": 200_000, "replicas": 2,
@@ -79,6 +80,9 @@ CAMPAIGNS: dict[str, dict] = {
         "viscosity_d3": {"points": {0.8: ((0.2, 0.25, 0.1), (0.3, 0.25, 0.1))}, "replicas": 256, "seed": 23},
         "heat": {"points": {(a, 2): HEAT_STAR for a in (0.7, 0.8, 0.9, 1.0)} | {(0.8, 3): HEAT_STAR},
                  "replicas": 64, "kicks": 12, "gap": {"n": 10_000, "replicas": 32, "kicks": 8}, "seed": 31},
+        # dense states (docs/enskog.md): (d, alphas, duration in collision times), N particles
+        "md_dense": {"states": ((2, (0.8, 0.9, 1.0), 60000.0), (3, (0.9,), 30000.0)),
+                     "phis": (0.05, 0.1, 0.2, 0.3, 0.4), "n": 1000, "seeds": (11,)},
     },
 }
 
@@ -120,6 +124,10 @@ def campaign_jobs(name: str = "quick") -> dict[str, list[Job]]:
     out["distribution"] = [Job.make("dsmc.steady", {"alpha": dd["alpha"], "dim": d, "n": dd["n"],
                                                     "replicas": dd["replicas"], "distribution": True}, dd["seed"])
                            for d in dd["dims"]] if dd else []
+    md = c.get("md_dense")
+    out["md_dense"] = [Job.make("md.dense", {"alpha": a, "phi": p, "n": md["n"], "dim": d, "duration": dur}, seed)
+                       for d, alphas, dur in md["states"] for a in alphas for p in md["phis"]
+                       for seed in md["seeds"]] if md else []
     for jobs in out.values():
         for j in jobs:
             check_params(j.kind, j.parameters)
@@ -505,6 +513,32 @@ def _analyse_md(records, viscosity_records):
     return comps
 
 
+def _analyse_md_dense(records, fig_dir, formats):
+    """The dense states beside the Enskog theory at their packing fraction (primary) and the dilute one."""
+    from ..md import MDDenseResult
+    from ..md.dense import dense_figures
+
+    comps, rows = [], []
+    for rec in records:
+        r = MDDenseResult.from_dict(rec["results"])
+        note = f"phi = {r.phi:g}, N = {r.n}, {r.collisions:.3g} collisions"
+        for row in r.comparison():
+            if row["quantity"] == "Delta*_st":
+                continue
+            crit, ok = "", None
+            if r.phi <= 0.3:
+                limit = {"Z": 0.005, "T_st": 0.01, "eta_bar": 0.05}.get(row["quantity"])
+                if limit is not None:
+                    crit, ok = f"|dev| < {100 * limit:g} %", abs(row["dev_enskog"]) < limit
+            comps.append(Comparison("MD dense", f"{row['quantity']} (phi = {r.phi:g})", r.alpha, r.dim,
+                                    row["measured"], row["err"], row["enskog"], "Enskog (docs/enskog.md)", crit, ok,
+                                    note, alternatives={} if row["dilute"] is None else {"first-sonine": row["dilute"]},
+                                    primary="enskog"))
+            rows.append({"alpha": r.alpha, "phi": r.phi, "dim": r.dim, **row})
+    files = [f for f in dense_figures(rows, fig_dir, formats) if f.suffix != ".csv"] if rows else []
+    return comps, rows, files
+
+
 # ---------------------------------------------------------------------------------------- report
 _SECTION_TEXT = {
     "DSMC steady": (
@@ -541,6 +575,13 @@ _SECTION_TEXT = {
         "Exact event-driven dynamics of Delta-model hard disks at packing fraction 0.01 (the Boltzmann limit "
         "up to the Enskog factor chi ~ 1.02). Theory: the dilute first-Sonine steady state; Z against the "
         "Enskog equation of state with the Delta term."),
+    "MD dense": (
+        "## Event-driven MD: the dense Delta-model\n\n"
+        "Dense states (phi = 0.05 ... 0.4) by event-driven MD: Z from the collision virial, T_st, a2, and the shear "
+        "viscosity by the Einstein-Helfand route with the collisional momentum transfer (kappa for the elastic "
+        "gas), against the revised Enskog theory of docs/enskog.md at the same packing fraction (primary) and the "
+        "dilute first-Sonine theory. Criteria of the dense-theory issue for phi <= 0.3: Z within 0.5 %, T_st within "
+        "1 %, eta_bar within 5 %; a failure there is a measured departure from Enskog, reported as a result."),
     "MD shear": (
         "## Event-driven MD: shear viscosity\n\n"
         "Transverse-current autocorrelation, extrapolated to k -> 0, against the dilute first-Sonine eta_bar_st "
@@ -617,6 +658,8 @@ def _figure_section(name: str) -> str:
         return "DSMC shear"
     if name.startswith("conductivity"):
         return "DSMC heat"
+    if name.startswith("dense_"):
+        return "MD dense"
     return ""
 
 
@@ -649,7 +692,7 @@ def run_validation(out="results/validate", quick: bool = False, executor=None, *
     fig_dir = out / "figures"
     fig_dir.mkdir(parents=True, exist_ok=True)
     # longest jobs first, so that the pool ends with short ones
-    order = ("heat", "viscosity", "md_viscosity", "relax", "gap", "distribution", "md_steady", "steady")
+    order = ("md_dense", "heat", "viscosity", "md_viscosity", "relax", "gap", "distribution", "md_steady", "steady")
     jobs = [j for s in order for j in sections[s]]
     sweep = run_sweep(jobs, store, executor, max_workers=max_workers, retries=retries, progress=progress)
     recs = {s: _records(store, sections[s]) for s in sections}
@@ -660,7 +703,8 @@ def run_validation(out="results/validate", quick: bool = False, executor=None, *
     c_vis, visc_rows, visc_points, f_vis = _analyse_viscosity(recs["viscosity"], fig_dir, formats, ts)
     c_md = _analyse_md(recs["md_steady"], recs["md_viscosity"])
     c_heat, heat_results = analyse_heat(recs["heat"], recs["gap"], ts)
-    comps = c_st + c_rel + c_vis + c_heat + c_md
+    c_dense, dense_rows, f_dense = _analyse_md_dense(recs["md_dense"], fig_dir, formats)
+    comps = c_st + c_rel + c_vis + c_heat + c_md + c_dense
     verdict = heat_verdict(heat_results)
     if heat_results:
         from ..dsmc.figures import conductivity_extrapolation_figure
@@ -672,7 +716,7 @@ def run_validation(out="results/validate", quick: bool = False, executor=None, *
             stem = "dsmc_vs_theory" if dim == 2 else f"dsmc_vs_theory_d{dim}"
             files += dsmc_vs_theory(pts, visc_points if dim == 2 else (), fig_dir, formats, dim=dim, name=stem)
         files += sonine_orders_figure(points, visc_points, fig_dir, formats)
-    files += f_rel + f_vis
+    files += f_rel + f_vis + f_dense
     from ..particles.distribution import validation_figures
 
     files += validation_figures(recs["distribution"], fig_dir, formats, ts.theories)
@@ -690,7 +734,7 @@ def run_validation(out="results/validate", quick: bool = False, executor=None, *
     files.append(write_json(out / "validation.json", run_record(
         command, {"campaign": name, "definition": CAMPAIGNS[name], "theories": [t.describe() for t in ts.theories]},
         comparisons=rows, steady_points=points,
-        collapse=collapses, viscosity=visc_rows, heat=[_heat_summary(r) for r in heat_results], heat_verdict=verdict,
+        collapse=collapses, viscosity=visc_rows, heat=[_heat_summary(r) for r in heat_results], heat_verdict=verdict, dense=dense_rows,
         info=info)))
     return ValidationReport(name, str(out), str(report), rows, sweep.total, sweep.ran, sweep.skipped,
                             sweep.failures, wall, cpu, [str(f) for f in files])
