@@ -16,6 +16,7 @@ dsmc.heat          :func:`deltagas.dsmc.heat_point`       alpha (one design poin
 dsmc.gap           :func:`deltagas.dsmc.gap_run`          alpha (the k = 0 heat mode at one dt)
 md.steady          :func:`deltagas.md.run_steady`         alpha, phi, n
 md.viscosity       :func:`deltagas.md.run_viscosity`      alpha, phi, n
+md.dense           :func:`deltagas.md.run_dense`          alpha, phi, n
 =================  =====================================  ===========================================
 
 A simulation job runs on one thread (``threads=1``: a worker process per core is the parallelism of a
@@ -47,6 +48,7 @@ KINDS: dict[str, str] = {
     "dsmc.gap": "deltagas.campaigns.kinds:dsmc_gap",
     "md.steady": "deltagas.campaigns.kinds:md_steady",
     "md.viscosity": "deltagas.campaigns.kinds:md_viscosity",
+    "md.dense": "deltagas.campaigns.kinds:md_dense",
 }
 
 
@@ -127,6 +129,7 @@ dsmc_heat = _simulation("deltagas.dsmc:heat_point", exclude=("z_T",), progress=F
 dsmc_gap = _simulation("deltagas.dsmc:gap_run", progress=False, threads=1)
 md_steady = _simulation("deltagas.md:run_steady", progress=False)
 md_viscosity = _simulation("deltagas.md:run_viscosity", progress=False)
+md_dense = _simulation("deltagas.md:run_dense", progress=False)
 
 
 def theory_steady(params: dict, seed: int) -> dict:

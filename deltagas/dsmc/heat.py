@@ -399,6 +399,18 @@ def heat_window(alpha, dim, k_red, t_skip, decays):
     return t_skip, t_skip + decays * frequency_constant(dim) / heat
 
 
+def _wave_settings(replicas, kicks, amplitude):
+    """The checked (replicas, kicks, amplitude) of :func:`heat_point` (defaults from config)."""
+    replicas = check_int(config.DSMC_HEAT_REPLICAS if replicas is None else replicas, "replicas", 4)
+    if replicas % 2:
+        raise ValueError(f"replicas must be even (amplitudes of alternating sign), got {replicas}")
+    kicks = check_int(config.DSMC_HEAT_KICKS if kicks is None else kicks, "kicks", 1)
+    amplitude = check_positive(config.DSMC_HEAT_AMPLITUDE if amplitude is None else amplitude, "amplitude")
+    if amplitude > 0.3:
+        raise ValueError(f"amplitude = {amplitude:g} is not a small perturbation (at most 0.3)")
+    return replicas, kicks, amplitude
+
+
 def heat_point(alpha, dim=2, k_l=0.2, cell=None, dt=None, *, delta=None, per_cell=None, replicas=None, kicks=None,
                amplitude=None, seed=0, t_skip=None, decays=None, t_equil=None, z_T=None, density=1.0, sigma=1.0,
                mass=1.0, progress=False, threads=None, checkpoint=None, resume=False, max_chunks=None,
@@ -424,13 +436,7 @@ def heat_point(alpha, dim=2, k_l=0.2, cell=None, dt=None, *, delta=None, per_cel
     """
     alpha = check_alpha(alpha)
     dim = check_dim(dim)
-    replicas = check_int(config.DSMC_HEAT_REPLICAS if replicas is None else replicas, "replicas", 4)
-    if replicas % 2:
-        raise ValueError(f"replicas must be even (amplitudes of alternating sign), got {replicas}")
-    kicks = check_int(config.DSMC_HEAT_KICKS if kicks is None else kicks, "kicks", 1)
-    amplitude = check_positive(config.DSMC_HEAT_AMPLITUDE if amplitude is None else amplitude, "amplitude")
-    if amplitude > 0.3:
-        raise ValueError(f"amplitude = {amplitude:g} is not a small perturbation (at most 0.3)")
+    replicas, kicks, amplitude = _wave_settings(replicas, kicks, amplitude)
     t_skip = float(config.DSMC_HEAT_SKIP if t_skip is None else t_skip)
     if t_skip < 0:
         raise ValueError(f"t_skip must be >= 0, got {t_skip:g}")
@@ -768,6 +774,7 @@ def conductivity(alpha, dim=2, k_ls=None, cells=None, dts=None, base=None, *, re
     start = time.perf_counter()
     alpha = check_alpha(alpha)
     dim = check_dim(dim)
+    replicas, kicks, amplitude = _wave_settings(replicas, kicks, amplitude)  # refused before any run
     k_ls = config.DSMC_HEAT_KLS if k_ls is None else tuple(k_ls)
     cells = config.DSMC_HEAT_CELLS if cells is None else tuple(cells)
     dts = config.DSMC_HEAT_DTS if dts is None else tuple(dts)

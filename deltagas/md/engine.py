@@ -318,6 +318,7 @@ class EventDrivenMD:
         vel = np.asarray(velocities, dtype=float)
         if vel.shape != (self.n, self.dim) or not np.all(np.isfinite(vel)):
             raise ValueError(f"velocities must be finite with shape {(self.n, self.dim)}")
+        self._close_flights()
         self.R[:, 3:3 + self.dim] = vel[self.ident]
         self._invalidate()  # every stored prediction involving anyone is now stale
         self._init_events()
@@ -416,6 +417,55 @@ class EventDrivenMD:
         """Accumulated collision virial tensor W_ab = sum over collisions of m dv_1,a r_12,b (d x d), with
         dv_1 the velocity change of particle 1 and r_12 = r_1 - r_2 at contact."""
         return self.F[K.F_W:K.F_W + 9].reshape(3, 3)[:self.dim, :self.dim].copy()
+
+    def transfer_sums(self) -> dict:
+        """Time-integrated fluxes since the start of the run, for Einstein-Helfand transport coefficients:
+
+        * ``kinetic_stress`` (d x d): sum_i int m v_i,a v_i,b dt (the free flights of every particle);
+        * ``collisional_stress`` (d x d): the collision virial sum_coll m dv_1,a r_12,b (:meth:`virial`);
+        * ``kinetic_heat`` (d): sum_i int (m v_i^2/2) v_i,a dt;
+        * ``collisional_heat`` (d): sum_coll (de_1 - de_2)/2 r_12,a, the energy carried across contact (for
+          inelastic collisions the loss de_1 + de_2 is booked at the midpoint, which makes it symmetric).
+
+        The momentum (energy) Helfand moment is the kinetic plus the collisional part; its increments are
+        exact, with the minimum-image contact vector (no image jumps).  A particle's flight before its first
+        collision is not counted, so differences between two readings are exact once every particle has
+        collided (:attr:`all_collided`); :meth:`set_velocities` closes the flights it interrupts."""
+        d = self.dim
+        F = self.F
+        ks = F[K.F_KS:K.F_KS + 9].reshape(3, 3).copy()
+        kq = F[K.F_KQ:K.F_KQ + 3].copy()
+        # the open flights: from each particle's last collision to now (the clock is synced after run())
+        tl = self._last_collision_times()
+        ok = np.isfinite(tl)
+        w = self.mass * (F[K.F_T] - tl[ok])
+        v = self.R[ok, 3:6]
+        ks += np.einsum("i,ia,ib->ab", w, v, v)
+        kq += np.einsum("i,i,ia->a", 0.5 * w, np.sum(v * v, axis=1), v)
+        return {"kinetic_stress": ks[:d, :d], "collisional_stress": self.virial(),
+                "kinetic_heat": kq[:d], "collisional_heat": F[K.F_CQ:K.F_CQ + 3][:d].copy()}
+
+    def _last_collision_times(self) -> np.ndarray:
+        """A writable view of each particle's last collision time on the engine clock (-inf before its
+        first), in storage order."""
+        raise NotImplementedError
+
+    @property
+    def all_collided(self) -> bool:
+        """Whether every particle has collided at least once (transfer-sum differences are exact then)."""
+        return bool(np.all(np.isfinite(self._last_collision_times())))
+
+    def _close_flights(self):
+        """Move the open free flights into the transfer sums and restart them now (before a velocity change
+        that is not a collision)."""
+        s = self.transfer_sums()
+        ks = np.zeros((3, 3))
+        ks[:self.dim, :self.dim] = s["kinetic_stress"]
+        self.F[K.F_KS:K.F_KS + 9] = ks.ravel()
+        self.F[K.F_KQ:K.F_KQ + 3] = 0.0
+        self.F[K.F_KQ:K.F_KQ + self.dim] = s["kinetic_heat"]
+        tl = self._last_collision_times()
+        tl[np.isfinite(tl)] = self.F[K.F_T]
 
     @property
     def energy_change(self) -> float:
@@ -534,6 +584,9 @@ class CellListMD(EventDrivenMD):
         K.build_cells(self.R, self.I, self.head, self.nxt, self._box3, self._clen, self.nc)
         self._invalidate()  # every stored prediction is stale
         self._init_events()
+
+    def _last_collision_times(self) -> np.ndarray:
+        return self.R[:, K.TC]
 
     @property
     def collision_counts(self) -> np.ndarray:
@@ -715,6 +768,9 @@ class NeighbourListMD(EventDrivenMD):
         self._build_lists(self.NB.shape[1])
         self._invalidate()
         self._init_events()
+
+    def _last_collision_times(self) -> np.ndarray:
+        return self.E[:, L.TLAST]
 
     @property
     def collision_counts(self) -> np.ndarray:

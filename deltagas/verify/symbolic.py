@@ -203,6 +203,40 @@ def moment_expression(terms: dict, monomial=(0, 0, 0), dim: int | None = None):
     return sp.expand(tot)
 
 
+def frame_moment(F, d, dom, gens):
+    """E over the Maxwellian pair and int dsigma Theta over the collision hemisphere of a sympy ``Poly`` ``F``
+    in the frame variables (x1, x2, R, st, g, x) followed by parameter symbols (``gens``; coefficients in
+    ``dom``), divided by pi^((d-1)/2)/Gamma(d/2), as a sympy expression (in ``d`` unless it is an Integer).
+    The Gaussian, |G_perp| and hemisphere moments of :func:`collision_moment`; no weight |g . sigma| is
+    implied (the integrand carries its own)."""
+    _require()
+    dsym, Fd = _dfield()
+    fixed = None if isinstance(d, sp.Symbol) else int(d)
+
+    def expr(v):
+        e = Fd.to_sympy(Fd(v))
+        return e.subs(dsym, fixed) if fixed is not None else e
+
+    def rat(q):
+        return sp.Rational(int(q.numerator), int(q.denominator))
+
+    params = gens[6:]
+    tot = 0
+    for mon, coef in F.terms():
+        p1, p2, pr, ps, pg, px = mon[:6]
+        if p1 % 2 or p2 % 2 or ps % 2:
+            continue
+        w = dom.to_sympy(coef) * rat(_gauss(p1)) * rat(_gauss(p2)) * expr(_rmom_d(pr))
+        for sym, pw in zip(params, mon[6:]):
+            w *= sym**pw
+        for k, ck in _angular(px, ps):
+            val, spi, s2 = _hemisphere(k, pg)
+            tot += w * rat(ck) * expr(val) * sp.sqrt(sp.pi) ** spi * sp.sqrt(2) ** s2
+    if fixed is None:
+        tot = tot.subs(dsym, d)
+    return sp.expand(tot)
+
+
 # ------------------------------------------------------------------ the first-Sonine quantities
 def _first_sonine_integrand(quantity, K):
     """(F0, F1): the a2^0 and a2^1 parts of the integrand of a first-Sonine quantity, and its factor."""
