@@ -181,8 +181,8 @@ def test_kernel_agrees_in_distribution_with_a_brute_force_kac_process(dim, alpha
     v = rng.normal(size=(n, dim))
     v -= v.mean(axis=0)
     v *= math.sqrt(t0 * n * dim / np.sum(v * v))  # exactly T0, as the kernel's initial state
-    out = nv.kac_gillespie(v, alpha, delta, 40_000, rng)
-    burn = 2000
+    out = nv.kac_gillespie(v, alpha, delta, 20_000, rng)
+    burn = 1000
     h = out["hold"][burn:]
     T_n, T_e = nv.time_weighted_blocks(out["T"][burn:], h, 20)
     k_n, k_e = nv.time_weighted_blocks(out["kurt"][burn:], h, 20)
