@@ -1,4 +1,7 @@
 import os
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 
@@ -17,6 +20,22 @@ def pytest_addoption(parser):
 
 def pytest_configure(config):
     config.addinivalue_line("markers", "slow: long validations, run with --slow")
+
+
+def pytest_sessionstart(session):
+    """Fill the numba cache once, before any test (and before pytest-xdist starts its workers): the kernel
+    groups of tests/warm_cache.py compile side by side, in subprocesses that import this same package."""
+    if hasattr(session.config, "workerinput") or os.environ.get("NUMBA_DISABLE_JIT") == "1":
+        return
+    import deltagas
+
+    root = str(Path(deltagas.__file__).resolve().parents[1])
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([root, os.environ.get("PYTHONPATH", "")])}
+    script = str(Path(__file__).with_name("warm_cache.py"))
+    procs = [subprocess.Popen([sys.executable, script, *group], env=env)
+             for group in (("md",), ("dsmc", "theory"))]
+    for p in procs:
+        p.wait()  # a failure here is not the tests' business: they compile what is missing themselves
 
 
 def pytest_collection_modifyitems(config, items):
