@@ -2,7 +2,7 @@
 the neighbour-list engine (``engine="lists"``, the default) against the cell-list engine (``"cells"``, the
 earlier one) measured in the same run.
 
-    python benchmarks/md_throughput.py --quick          # the target rows (~4 min)
+    python benchmarks/md_throughput.py --quick          # the target rows (20-40 s)
     python benchmarks/md_throughput.py                  # the full table (~1 h: run it in parts, below)
     python benchmarks/md_throughput.py --dims 2 --sizes 1e4,1e5 --phis 0.2 --models delta
     python benchmarks/md_throughput.py --engines lists --dims 3 --sizes 1e6 --phis 0.25   # one engine only
@@ -37,13 +37,16 @@ import math
 import os
 import platform
 import resource
+import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-from deltagas import steady_state
-from deltagas.md import EventDrivenMD, random_configuration
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from anywhere without installing
+
+from deltagas import steady_state  # noqa: E402
+from deltagas.md import EventDrivenMD, random_configuration  # noqa: E402
 
 PHIS = {2: (0.05, 0.2, 0.4), 3: (0.1, 0.25, 0.45)}
 SIZES = {2: (10_000, 100_000, 1_000_000), 3: (32_000, 1_000_000)}

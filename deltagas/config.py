@@ -149,7 +149,8 @@ DSMC_MIN_PER_CELL = 5
 MD_ENGINE = "lists"
 #: Neighbour-list radius r_list / sigma of the "lists" engine, by dimension, as (packing fraction, r_list)
 #: points interpolated linearly in phi (constant outside): a particle leaves its shell (and rebuilds its
-#: list) after moving (r_list - sigma) / 2 from where the list was built.  Measured best values (docs/md.md).
+#: list) after moving (r_list - sigma) / 2 from where the list was built.  Starting values, not tuned except
+#: d = 3, phi = 0.25: the shell scan and the throughput table are in docs/md.md, section "Performance".
 MD_SHELL = {2: ((0.05, 3.0), (0.2, 2.0), (0.4, 1.5)), 3: ((0.1, 2.0), (0.25, 1.5), (0.45, 1.3))}
 #: Calendar of the "lists" engine: "buckets" (Paul's O(1) queue) or "tree" (the tournament tree, for
 #: comparison); mean events per bucket and the time span of the bucket ring, in mean event times.
