@@ -178,6 +178,10 @@ def _append_json(path, rows):
 
 
 def _value(v):
+    """A --scan value: a number, a boolean (true/false/on/off: ``prefetch=off`` must not be the truthy
+    string "off"), or a name."""
+    if v.lower() in ("true", "on", "false", "off"):
+        return v.lower() in ("true", "on")
     try:
         return float(v)
     except ValueError:
