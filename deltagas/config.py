@@ -146,6 +146,7 @@ DSMC_MIN_PER_CELL = 5
 # --- event-driven MD (deltagas.md) -----------------------------------------------------------------
 #: The event-driven engine: "lists" (neighbour lists with a shell, Paul's bucketed calendar, Morton-ordered
 #: storage) or "cells" (cell lists and a tournament tree; the earlier engine, kept as the benchmark baseline).
+#: "cells" is the faster one at low density (below phi ~ 0.1-0.2 as measured: docs/md.md, "Performance").
 MD_ENGINE = "lists"
 #: Neighbour-list radius r_list / sigma of the "lists" engine, by dimension, as (packing fraction, r_list)
 #: points interpolated linearly in phi (constant outside): a particle leaves its shell (and rebuilds its
