@@ -2,7 +2,7 @@
 and the dilute theories.  Resumable: every point writes ``<out>/<tag>.json`` when done and checkpoints on the way,
 so the script can be stopped (or killed by ``timeout``) and restarted; finished points are skipped.
 
-    python scripts/md_dense_campaign.py run [--out results/dense] [--workers 2] [--only eh2|eh3|tc]
+    python scripts/md_dense_campaign.py run [--out results/dense] [--workers 2] [--only eh2|eh3|tc] [--tags T ...]
     python scripts/md_dense_campaign.py report [--out results/dense]        # tables (markdown) and figures
     python scripts/md_dense_campaign.py theory                              # the Enskog predictions of the points
 
@@ -63,7 +63,13 @@ def run(args):
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    known = {tag for _, tag, _, _ in POINTS}
+    unknown = [t for t in args.tags or () if t not in known]
+    if unknown:
+        raise SystemExit(f"--tags: unknown point(s) {', '.join(unknown)}; the points are {', '.join(sorted(known))}")
     todo = [(str(out), tag, kind, kw) for g, tag, kind, kw in POINTS if args.only in (None, g)]
+    if args.tags:  # in the order given
+        todo = sorted((t for t in todo if t[1] in args.tags), key=lambda t: args.tags.index(t[1]))
     ctx = mp.get_context("spawn")
     with ctx.Pool(args.workers) as pool:
         for tag, status, wall in pool.imap_unordered(_run_point, todo):
@@ -78,10 +84,18 @@ def _load(out):
 
 
 def _fmt(m, e):
+    """``m ± e`` with m to the decimal of the second significant digit of e."""
     if m is None:
         return "n/a"
-    digits = max(1, 1 - int(math.floor(math.log10(e))) + max(0, int(math.floor(math.log10(abs(m) or 1))))) if e > 0 else 6
-    return f"{m:.{min(digits, 8)}g} ± {e:.2g}"
+    decimals = max(0, 1 - int(math.floor(math.log10(e)))) if e > 0 else 6
+    return f"{m:.{decimals}f} ± {e:.2g}"
+
+
+def _sigma(m, e, ref):
+    if ref is None or not e > 0:
+        return ""
+    s = (m - ref) / e
+    return f"{s:+.1f}" if abs(s) < 100 else f"{s:+.0f}"
 
 
 def report(args):
@@ -89,8 +103,9 @@ def report(args):
 
     recs = _load(args.out)
     rows = []
-    print("| alpha | phi | d | quantity | MD ± err | Enskog | dilute | MD/Enskog - 1 | (MD - Enskog)/err | N, run |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("| alpha | phi | d | quantity | MD ± err | Enskog | dilute | MD/Enskog - 1 | sigma vs Enskog | sigma vs dilute "
+          "| N, run |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for tag, rec in recs.items():
         if not tag.startswith("eh_"):
             continue
@@ -100,10 +115,11 @@ def report(args):
                 continue
             rows.append({"alpha": r.alpha, "phi": r.phi, "dim": r.dim, "n": r.n, **c})
             dil = "" if c["dilute"] is None else f"{c['dilute']:.6g}"
-            sig = f"{c['sigma_enskog']:+.1f}" if math.isfinite(c["sigma_enskog"]) else ""
+            sig = _sigma(c["measured"], c["err"], c["enskog"])
+            sig_dil = _sigma(c["measured"], c["err"], c["dilute"])
             dev = f"{100 * c['dev_enskog']:+.2f} %" if math.isfinite(c["dev_enskog"]) else ""
             print(f"| {r.alpha:g} | {r.phi:g} | {r.dim} | {c['quantity']} | {_fmt(c['measured'], c['err'])} | "
-                  f"{c['enskog']:.6g} | {dil} | {dev} | {sig} | N = {r.n}, {r.collisions:.3g} coll., "
+                  f"{c['enskog']:.6g} | {dil} | {dev} | {sig} | {sig_dil} | N = {r.n}, {r.collisions:.3g} coll., "
                   f"{r.wall_s:.0f} s |")
     for tag, rec in recs.items():
         if tag.startswith("tc_"):
@@ -140,6 +156,7 @@ def main(argv=None):
     p.add_argument("--out", default="results/dense")
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--only", default=None, choices=("eh2", "eh3", "tc", "fs"))
+    p.add_argument("--tags", nargs="+", default=None, help="run: only these points (tags of POINTS), in this order")
     p.add_argument("--figures", action="store_true", help="report: also write the figures")
     args = p.parse_args(argv)
     {"run": run, "report": report, "theory": theory}[args.what](args)
