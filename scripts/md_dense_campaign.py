@@ -98,6 +98,13 @@ def _sigma(m, e, ref):
     return f"{s:+.1f}" if abs(s) < 100 else f"{s:+.0f}"
 
 
+def _ratio(a, b):
+    """a/b - 1 in per cent and its naive sigma (errors in quadrature; a and b from one trajectory are
+    correlated, so the sigma overstates the independence)."""
+    d = a.mean - b.mean
+    return f"{100 * (a.mean / b.mean - 1):+.1f} % ({d / math.hypot(a.err, b.err):+.1f} sigma)"
+
+
 def report(args):
     from deltagas.md import MDDenseResult
 
@@ -121,6 +128,20 @@ def report(args):
             print(f"| {r.alpha:g} | {r.phi:g} | {r.dim} | {c['quantity']} | {_fmt(c['measured'], c['err'])} | "
                   f"{c['enskog']:.6g} | {dil} | {dev} | {sig} | {sig_dil} | N = {r.n}, {r.collisions:.3g} coll., "
                   f"{r.wall_s:.0f} s |")
+    print("\nViscosity cross-check (same trajectory): smallest k of the current fit, T_perp(k_1)/T, the current and "
+          "EH T/T_perp against EH, kinetic share of the EH viscosity")
+    print("\n| alpha | phi | d | k_1 l | T_perp(k_1)/T | current/EH - 1 | (EH T/T_perp)/current - 1 | eta_kin/eta |")
+    print("|---|---|---|---|---|---|---|---|")
+    for tag, rec in recs.items():
+        if not tag.startswith("eh_"):
+            continue
+        r = MDDenseResult.from_dict(rec["result"])
+        if not r.eta_tc_k or r.eta_tc_bar is None:
+            continue
+        k1 = r.eta_tc_k[0]
+        eh, tc, hy = r.eta_bar, r.eta_tc_bar, r.eta_hydro_bar
+        print(f"| {r.alpha:g} | {r.phi:g} | {r.dim} | {k1['k_l']:.3f} | {_fmt(k1['t_perp'], k1['t_perp_err'])} | "
+              f"{_ratio(tc, eh)} | {_ratio(hy, tc)} | {r.eta_kinetic_bar.mean / eh.mean:.2f} |")
     for tag, rec in recs.items():
         if tag.startswith("tc_"):
             res = rec["result"]
