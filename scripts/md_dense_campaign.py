@@ -118,8 +118,8 @@ def report(args):
             continue
         r = MDDenseResult.from_dict(rec["result"])
         for c in r.comparison():
-            if c["quantity"] == "Delta*_st":
-                continue
+            if c["quantity"] == "Delta*_st" or (c["quantity"] == "T_st" and r.alpha == 1.0):
+                continue  # Delta*_st follows T_st; at alpha = 1 the energy (T) is conserved, not measured
             rows.append({"alpha": r.alpha, "phi": r.phi, "dim": r.dim, "n": r.n, **c})
             dil = "" if c["dilute"] is None else f"{c['dilute']:.6g}"
             sig = _sigma(c["measured"], c["err"], c["enskog"])
