@@ -2,6 +2,7 @@
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -72,6 +73,42 @@ def test_dense_run_resumes_bit_for_bit_and_records_the_theories(tmp_path):
     with pytest.raises(ValueError, match="eh_window"):
         run_dense(**{**kw, "eh_window": (5.0, 1.0)})
 
+
+
+def test_a_checkpoint_of_the_pre_runner_layout_upgrades_and_resumes_bit_for_bit(tmp_path):
+    """scripts/md_checkpoint_upgrade.py: the older MD checkpoints kept step and the event/collision offsets in
+    the header's extra, not as state arrays (the layout of the dense campaign's interrupted points)."""
+    import importlib.util
+
+    from deltagas.checkpoint import CheckpointError, load_checkpoint, save_checkpoint
+
+    spec = importlib.util.spec_from_file_location(
+        "md_checkpoint_upgrade", Path(__file__).resolve().parents[1] / "scripts" / "md_checkpoint_upgrade.py")
+    upgrade = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(upgrade)
+    kw = dict(alpha=0.9, phi=0.2, n=200, dim=2, seed=5, equilibration=20, duration=400, blocks=4,
+              eh_window=(2.0, 10.0))
+    full = run_dense(**kw)
+    ck = tmp_path / "ck.npz"
+    assert run_dense(**kw, checkpoint=ck, _stop_after=300) is None
+    state, header = load_checkpoint(ck)
+    old = {k: v for k, v in state.items() if k not in ("step", "events0", "coll0")}
+    save_checkpoint(ck, header["kind"], header["parameters"], old,
+                    extra={"step": int(state["step"]), "wall_s": 1.5, "events0": int(state["events0"]),
+                           "coll0": int(state["coll0"])})
+    with pytest.raises(KeyError):
+        run_dense(**kw, checkpoint=ck, resume=True)
+    extra = upgrade.upgrade(ck)
+    assert 0 < extra["step"] == int(state["step"]) < 840 and extra["total"] == 840 and not extra["complete"] and extra["wall_s"] == 1.5
+    with pytest.raises(ValueError, match="already"):
+        upgrade.upgrade(ck)
+    resumed = run_dense(**kw, checkpoint=ck, resume=True)
+    a, b = full.as_dict(), resumed.as_dict()
+    for k in ("wall_s", "events_per_s"):
+        a.pop(k), b.pop(k)
+    assert a == b
+    with pytest.raises(CheckpointError):
+        upgrade.upgrade(tmp_path / "missing.npz")
 
 def test_elastic_dense_run_measures_kappa_and_the_bulk_viscosity():
     r = run_dense(1.0, 0.25, 300, 2, seed=1, equilibration=20, duration=800, blocks=4, eh_window=(2.0, 10.0))
