@@ -181,3 +181,28 @@ def test_bad_input(kw, name):
         Wave("density", 0.9)
     with pytest.raises(ValueError, match="mode"):
         Wave("density", 0.1, 0)
+
+
+@pytest.mark.parametrize("kind, amplitude", [("temperature", 0.2), ("density", 0.1)])
+def test_measured_heat_flux_closes_the_energy_balance_of_the_elastic_gas(dim, kind, amplitude):
+    """Without an energy source, d(dT/T)/dt = -(2/d) i k (q + u_x) to first order in the wave, in the reduced
+    units of the fields (the energy balance with e + p = (d+2)/2 n T): the change of the measured dT/T over
+    every sample interval equals the trapezoidal integral of the measured heat flux (kinetic in the local
+    rest frame + collisional transfer) and flow. Without q the ratio is 0.4-1.9; a heat flux 10 % off moves
+    it by ~4 %. The density wave is the noisier one (the flow term dominates); at its amplitude 0.2 the
+    O(A^2) terms push the ratio ~1.5 % above 1, hence 0.1."""
+    box = SlabDSMC(1.0, 0.0, dim, k_l=0.3, cell=0.25, dt=0.05, sample_every=0.05, per_cell=40, replicas=16,
+                   seed=11, modes=2)
+    box.advance(box.steps(2))
+    box.perturb(Wave(kind, amplitude, 1, True, alternate=True))
+    f = box.advance(box.steps(12)).fields(1)
+    sign = np.where(np.arange(box.replicas) % 2 == 0, 1.0, -1.0)[:, None]
+    T, u = (f["T"] * sign).mean(axis=0), (f["u"][0] * sign).mean(axis=0)
+    q = ((f["q_kin"] + f["q_col"]) * sign).mean(axis=0)
+    t = f["t"] * np.sqrt(f["T0"].mean() / box.T_ref)  # 1/(n sigma^(d-1) v0) at the box temperature
+    rhs = -(2.0 / dim) * 1j * f["k"] * (q + u)
+    dT, integral = np.diff(T)[:-1], (0.5 * (rhs[1:] + rhs[:-1]) * np.diff(t))[:-1]  # the last transfer is not centred
+    ratio = np.vdot(integral, dT).real / np.vdot(integral, integral).real
+    tol, noise = (0.015, 0.06) if kind == "temperature" else (0.03, 0.2)
+    assert ratio == pytest.approx(1.0, abs=tol)
+    assert np.linalg.norm(dT - integral) < noise * np.linalg.norm(dT)
