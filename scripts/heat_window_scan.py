@@ -4,9 +4,10 @@ Every dsmc.heat record keeps the replica- and wave-averaged series of both wave 
 flux, over the whole segment after a wave). This script refits them from ``t_skip`` = 5, 6, 8, 10 mean free
 times to the stored window's end: method (b) (the regression of q on dT/T, dn/n and i k u_x; both wave kinds
 and each alone) and method (a) (the mode fit, with the store's measured gap). It then extrapolates each to
-k, dx, dt -> 0 with the package's ``fit_design``. The means are exact re-analyses. The error bars are NOT
-recomputed: the per-replica data are not stored, so each point keeps the jackknife error of its 5-tau window
-(a later window has fewer samples, so the true errors are somewhat larger).
+k, dx, dt -> 0 with the package's ``fit_design``. The means are exact re-analyses, but full-sample ones: the
+stored values are bias-corrected jackknife means, which differ by ~0.0005 at 64 replicas. The error bars are
+NOT recomputed: the per-replica data are not stored, so each point keeps the jackknife error of its 5-tau
+window (a later window has fewer samples, so the true errors are somewhat larger).
 
 Run:  python scripts/heat_window_scan.py STORE --point 1.0,2 [--skips 5 6 8 10]
 """

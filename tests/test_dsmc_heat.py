@@ -168,3 +168,32 @@ def test_elastic_sonine_series_reproduces_the_hard_sphere_values():
     assert s2.eta == pytest.approx(1.022, abs=3e-4)
     assert s2.kappa == pytest.approx(1.0297, abs=2e-4)
     assert s2.kappa_ratio == sorted(s2.kappa_ratio)  # monotonic: the Galerkin values are variational
+
+
+def _window_scan():
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "scripts" / "heat_window_scan.py"
+    spec = importlib.util.spec_from_file_location("heat_window_scan", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_window_scan_refits_a_stored_run_from_its_own_window_to_the_same_values(dim):
+    """scripts/heat_window_scan.py re-analyses the averaged series that a record keeps: from the run's own
+    window start it gives the run's full-sample flux estimates (the same regression on the same averages;
+    the record's values are the bias-corrected jackknife ones, its ``loo`` keeps the full-sample ones) and,
+    within the difference of the noise weights, its mode estimate; a later start gives other values."""
+    scan = _window_scan()
+    r = C.heat_point(0.8, dim, 0.3, replicas=8, kicks=2, seed=3)
+    rec = json.loads(json.dumps(r.as_dict()))  # as a store record holds it
+    f = scan.refit(rec, r.fit_window[0], r.z_T.mean)
+    for q in ("kappa_bar_flux", "mu_bar_flux"):
+        assert f[q] == pytest.approx(rec["loo"][q][0], rel=1e-9, abs=1e-12), q
+    unit = 2.0 / dim * C._units(dim)[0] * r.k**2
+    modes_full = -(rec["loo"]["L33"][0] + r.z_T.mean) / unit
+    assert f["kappa_bar_modes"] == pytest.approx(modes_full, abs=0.3 * r.kappa_bar_modes.err)
+    later = scan.refit(rec, r.fit_window[0] + 3.0, r.z_T.mean)
+    assert later["kappa_bar_flux"] != pytest.approx(f["kappa_bar_flux"], rel=1e-6)
