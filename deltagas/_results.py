@@ -73,11 +73,12 @@ class ResultMixin:
         """:meth:`as_dict` as a JSON string (indent 2 unless ``kw`` says otherwise; ``kw`` go to ``json.dumps``)."""
         return json.dumps(self.as_dict(), **({"indent": 2} | kw))
 
-    def table(self) -> str:
-        """A readable two-column table of the fields (what ``str()`` and the command line print)."""
+    def table(self, keys=None) -> str:
+        """A readable two-column table of the fields ``keys`` (default: all; what ``str()`` and the command
+        line print)."""
         d = self.as_dict()
         unc = d.get("uncertainty") or {}
-        keys = self._table_keys or [k for k in d if k != "uncertainty"]
+        keys = keys or self._table_keys or [k for k in d if k != "uncertainty"]
         width = max(len(k) for k in keys)
         lines = []
         for k in keys:

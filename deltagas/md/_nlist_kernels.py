@@ -862,7 +862,7 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par
                     for q in range(1, NB[j, 0] + 1):
                         prefetch(R, NB[j, q] >> CODE_SHIFT)
                 _sync(R, j, t)
-                r = collide_pair(i, j, t, R, I, Lx, Ly, Lz, alpha, delta, sigma, mass, F, S, log)
+                r = collide_pair(i, j, t, R, I, E, TLAST, Lx, Ly, Lz, alpha, delta, sigma, mass, F, S, log)
                 if r >= 0.0:
                     R[i, CNT] += 1.0
                     R[j, CNT] += 1.0
