@@ -125,6 +125,7 @@ def test_dask_local_cluster_gives_the_local_pool_results(tmp_path):
     assert os.getpid() not in pids  # ran in the cluster's worker processes
 
 
+@pytest.mark.slow  # a second Dask cluster; the default suite starts one (test_campaigns.py)
 def test_dask_worker_killed_mid_sweep(tmp_path):
     distributed = pytest.importorskip("distributed")
     spec = SweepSpec("crash", "test.crash_once", {"marker": str(tmp_path / "marker"), "sleep": 0.1},

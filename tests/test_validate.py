@@ -69,6 +69,7 @@ def test_simulation_kinds_give_the_direct_call_results(tmp_path):
     assert not any(k in ("a2_replicas", "amplitude") for k in rows[0])
 
 
+@pytest.mark.slow  # a second Dask cluster; the default suite starts one (test_campaigns.py)
 def test_dask_cluster_runs_dsmc_jobs_bit_identically(tmp_path):
     distributed = pytest.importorskip("distributed")
     jobs = [Job.make("dsmc.steady", {**STEADY, "alpha": a}, 3) for a in (0.8, 0.9)]
