@@ -125,7 +125,7 @@ def test_ctrl_c_writes_a_checkpoint_and_resume_gives_the_uninterrupted_answer(tm
     while "step/s" not in "".join(err_chunks) and proc.poll() is None and time.time() - t0 < 120:
         time.sleep(0.05)  # wait until the progress bar shows that chunks are being run
     proc.send_signal(signal.SIGINT)
-    out = proc.stdout.read()
+    proc.stdout.read()  # drain the pipe
     proc.wait(timeout=120)
     reader.join(timeout=10)
     err = "".join(err_chunks)

@@ -54,7 +54,6 @@ def test_particle_probe_reads_the_initial_wave(kind):
 
 
 def test_fits_recover_rates_with_honest_error_bars():
-    rng = np.random.default_rng(11)
     t = np.linspace(0, 30, 120)
     true_r, true_w = -0.07, 0.4
     clean = np.exp((true_r + 1j * true_w) * t)

@@ -454,7 +454,6 @@ class SecondSonine(Theory):
         phi_hat = 1 + a2 S2 + a3 S3 (quadratic in a), and eta_bar from int D:D f^(0) x ((ap1.40))."""
         st = self.steady_state(alpha, dim)
         m = _moments3(st.moments)
-        tr = self._tr(alpha, dim)
         trial = [laguerre(0, dim, 0)] + [laguerre(k, dim, 0) for k in range(2, self.kmax + 1)]
         row = combine(family_matrix("S", [laguerre(0, dim, 2)], trial, alpha, st.delta_star, dim, self.kmax), m)
         nu = float(row[..., 0, 0] + sum(m[f"a{k}"] * row[..., 0, i + 1] for i, k in enumerate(range(2, self.kmax + 1))))
