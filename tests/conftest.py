@@ -33,7 +33,7 @@ def pytest_sessionstart(session):
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([root, os.environ.get("PYTHONPATH", "")])}
     script = str(Path(__file__).with_name("warm_cache.py"))
     procs = [subprocess.Popen([sys.executable, script, *group], env=env)
-             for group in (("md",), ("dsmc", "theory"))]
+             for group in (("lists",), ("cells", "dsmc", "theory"))]
     for p in procs:
         p.wait()  # a failure here is not the tests' business: they compile what is missing themselves
 

@@ -3,23 +3,35 @@
 Every kernel is ``cache=True``: the first process that compiles one writes it, later ones load it in a
 fraction of a second.  On a fresh clone the MD engines alone take about two CPU minutes to compile; without
 this step each test worker, and each pool or command-line subprocess the tests start before the cache is
-written, compiles them again.  ``python tests/warm_cache.py md|dsmc|theory`` compiles one group (conftest
-runs the groups side by side).  The runs are tiny and their results are thrown away.
+written, compiles them again.  ``python tests/warm_cache.py GROUP ...`` compiles the groups named (lists,
+cells, dsmc, theory); conftest runs the list engine in one process and the rest beside it.  The runs are tiny and their results are thrown away.
 """
 
 import sys
 
 
-def md():
+def lists():
     from deltagas.md import EventDrivenMD, random_configuration
 
     for dim in (2, 3):
-        conf = random_configuration(64, 0.2, dim, seed=1)  # compiles the default (lists) engine in melting
-        for engine in ("lists", "cells"):
-            e = EventDrivenMD.from_configuration(conf, alpha=0.9, delta=0.1, engine=engine)
-            e.run(events=200)
-            e.sort()
-            e.run(events=200)
+        conf = random_configuration(64, 0.2, dim, seed=1)  # melting runs the default (lists) engine
+        e = EventDrivenMD.from_configuration(conf, alpha=0.9, delta=0.1, engine="lists")
+        e.run(events=200)
+        e.sort()
+        e.run(events=200)
+
+
+def cells():
+    from deltagas.md import EventDrivenMD
+    from deltagas.md.initial import lattice_positions, maxwellian_velocities
+
+    for dim in (2, 3):
+        pos, box = lattice_positions(64, 0.2, dim, 1.0, 1)  # no melting: this group compiles the cell engine only
+        v = maxwellian_velocities(pos.shape[0], dim, 1.0, 1.0, 1, 0)
+        e = EventDrivenMD(pos, v, box, alpha=0.9, delta=0.1, engine="cells")
+        e.run(events=200)
+        e.sort()
+        e.run(events=200)
 
 
 def dsmc():
@@ -40,4 +52,4 @@ def theory():
 
 if __name__ == "__main__":
     for name in sys.argv[1:]:
-        {"md": md, "dsmc": dsmc, "theory": theory}[name]()
+        {"lists": lists, "cells": cells, "dsmc": dsmc, "theory": theory}[name]()
