@@ -19,15 +19,19 @@ from __future__ import annotations
 import argparse
 import math
 import platform
+import sys
 import time
+from pathlib import Path
 
 import numba
 import numpy as np
 
-from deltagas import steady_state
-from deltagas.dsmc import _kernels as K
-from deltagas.dsmc.observables import beta, frequency_constant
-from deltagas.io import run_record, write_json
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from anywhere without installing
+
+from deltagas import steady_state  # noqa: E402
+from deltagas.dsmc import _kernels as K  # noqa: E402
+from deltagas.dsmc.observables import beta, frequency_constant  # noqa: E402
+from deltagas.io import run_record, write_json  # noqa: E402
 
 ALPHA = 0.9
 DIM = 2

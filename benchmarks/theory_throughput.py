@@ -11,12 +11,18 @@ Run:  python benchmarks/theory_throughput.py
 from __future__ import annotations
 
 import math
+import os
 import subprocess
 import sys
 import tempfile
 import time
+from pathlib import Path
 
 from scipy.integrate import solve_ivp
+
+ROOT = str(Path(__file__).resolve().parents[1])
+sys.path.insert(0, ROOT)  # run from anywhere without installing
+ENV = {**os.environ, "PYTHONPATH": os.pathsep.join([ROOT, os.environ.get("PYTHONPATH", "")])}  # and its subprocesses
 
 
 def baseline_cooling_branch(alpha, dim=2, formulas="verified"):
@@ -68,13 +74,14 @@ def main():
 
     code = ("import time; t=time.perf_counter(); import deltagas; t1=time.perf_counter(); "
             "deltagas.coefficients(0.9, 0.05); t2=time.perf_counter(); print(t1-t, t2-t1)")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         env=ENV).stdout.split()
     print(f"coefficients call in a fresh process: import {float(out[0]):.2f} s, call {float(out[1]):.2f} s")
 
     with tempfile.TemporaryDirectory() as d:
         t = time.perf_counter()
         subprocess.run([sys.executable, "-m", "deltagas", "reproduce", "--out", d, "--quiet"], check=True,
-                       capture_output=True)
+                       capture_output=True, env=ENV)
         print(f"deltagas reproduce (fresh process): {time.perf_counter() - t:.1f} s")
 
 

@@ -129,3 +129,29 @@ def test_find_nodes_and_input_checks():
         sol(-1.0)
     with pytest.raises(ValueError, match="delta_star_max"):
         solve_normal(ode, 1e-7)
+
+
+def _graded_loop(length, h, d0, growth=1.05):
+    """The obvious construction of the graded distances, point by point."""
+    out, step = [0.0], min(d0, h)
+    while out[-1] < length:
+        out.append(out[-1] + step)
+        step = min(step * growth, h)
+    d = np.array(out)
+    d[-1] = length
+    return d
+
+
+def test_graded_distances_are_those_of_the_point_by_point_loop_to_the_last_bit():
+    from deltagas.theory.normal import _graded
+
+    rng = np.random.default_rng(7)
+    cases = [(12.0, 0.01, 1e-5, 1.05), (0.0, 0.01, 1e-3, 1.05), (-1.0, 0.1, 0.1, 1.05), (1e-4, 0.01, 1e-3, 1.05),
+             (0.5, 0.01, 0.02, 1.05), (3.0, 0.05, 0.05, 1.2)]
+    for _ in range(2000):
+        h = float(10 ** rng.uniform(-3, 0))
+        cases.append((float(rng.uniform(0, 20)), h, float(h * 10 ** rng.uniform(-4, 0.3)),
+                      float(rng.choice([1.001, 1.05, 1.2]))))
+    for length, h, d0, g in cases:
+        ref, got = _graded_loop(length, h, d0, g), _graded(length, h, d0, g)
+        assert got.shape == ref.shape and np.array_equal(got, ref), (length, h, d0, g)

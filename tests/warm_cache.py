@@ -39,8 +39,9 @@ def dsmc():
 
     for dim in (2, 3):
         dsmc.steady(0.9, dim=dim, n=1000, replicas=1, seed=1, progress=False, max_chunks=1)
-    box = dsmc.SlabDSMC(0.9, dim=2, k_l=0.3, replicas=2)
-    box.advance(box.per)
+    for dim in (2, 3):
+        box = dsmc.SlabDSMC(0.9, dim=dim, k_l=0.3, replicas=2)
+        box.advance(box.per)
 
 
 def theory():
@@ -48,6 +49,7 @@ def theory():
 
     for dim in (2, 3):
         deltagas.normal_solutions(0.9, dim=dim)
+    deltagas.normal_solutions(0.9, theory=deltagas.SecondSonine())  # the vector march of the Sonine systems
 
 
 if __name__ == "__main__":

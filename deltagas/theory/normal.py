@@ -129,13 +129,20 @@ def classify_node(ode: SingularLinearODE, xc: float) -> Node:
 
 # -------------------------------------------------------------------------- grid and march
 def _graded(length: float, h: float, d0: float, growth: float = 1.05) -> Array:
-    """Distances 0, d0, d0 + d0 g, ... (spacing growing by ``growth`` up to ``h``) reaching ``length``."""
-    out = [0.0]
-    step = min(d0, h)
-    while out[-1] < length:
-        out.append(out[-1] + step)
-        step = min(step * growth, h)
-    d = np.array(out)
+    """Distances 0, d0, d0 + d0 g, ... (spacing growing by ``growth`` up to ``h``) reaching ``length``.
+
+    The spacings are a running product capped at ``h`` and the distances their running sum, so the points
+    are those of the obvious loop (``out.append(out[-1] + step); step = min(step * growth, h)``) to the
+    last bit; the last point is moved onto ``length``.
+    """
+    step0 = min(d0, h)
+    if not length > 0.0:
+        return np.array([length], dtype=float)
+    n_geo = 1 if step0 >= h else int(math.ceil(math.log(h / step0) / math.log(growth))) + 2
+    geo = np.minimum(np.cumprod(np.concatenate([[step0], np.full(n_geo - 1, growth)])), h)
+    n_flat = max(0, int(math.ceil((length - float(np.sum(geo))) / h))) + 2
+    pos = np.cumsum(np.concatenate([[0.0], geo, np.full(n_flat, h)]))
+    d = pos[: int(np.searchsorted(pos, length, side="left")) + 1].copy()  # up to the first point >= length
     d[-1] = length
     return d
 
