@@ -38,7 +38,16 @@ def pytest_sessionstart(session):
         p.wait()  # a failure here is not the tests' business: they compile what is missing themselves
 
 
+# the files that take longest on one worker (pytest --durations=0 on 2 workers): they start first, so that
+# the two workers finish together instead of one waiting while the other runs a long file picked up last
+LONG_FILES = ("test_second_sonine.py", "test_validate.py", "test_manual.py", "test_particles_structure.py",
+              "test_campaigns.py", "test_enskog.py", "test_cli.py", "test_dsmc_heat.py", "test_md_engine.py",
+              "test_dsmc_slab.py")
+
+
 def pytest_collection_modifyitems(config, items):
+    rank = {name: i for i, name in enumerate(LONG_FILES)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(LONG_FILES)))  # stable: file order kept otherwise
     if config.getoption("--slow"):
         return
     skip = pytest.mark.skip(reason="long validation: run with --slow")
