@@ -144,10 +144,15 @@ DSMC_MIN_PER_CELL = 5
 # (tunables of the DSMC solver go here)
 
 # --- event-driven MD (deltagas.md) -----------------------------------------------------------------
-#: The event-driven engine: "lists" (neighbour lists with a shell, Paul's bucketed calendar, Morton-ordered
-#: storage) or "cells" (cell lists and a tournament tree; the earlier engine, kept as the benchmark baseline).
-#: "cells" is the faster one at low density (below phi ~ 0.1-0.2 as measured: docs/md.md, "Performance").
-MD_ENGINE = "lists"
+#: The event-driven engine when none is asked for: "lists" (neighbour lists with a shell, Paul's bucketed
+#: calendar, Morton-ordered storage), "cells" (cell lists and a tournament tree; the earlier engine, kept as
+#: the benchmark baseline), or "auto": "cells" below the packing fraction MD_LISTS_MIN_PHI[d], "lists" at
+#: and above it (deltagas.md.engine.default_engine).
+MD_ENGINE = "auto"
+#: Crossover packing fraction of "auto", by dimension: below it the lists engine spends most of its time on
+#: shell exits (their number per collision grows like the mean free path) and the cells engine is faster.
+#: Measured with both engines in one run, benchmarks/md_throughput.py: docs/md.md, "Choice of engine".
+MD_LISTS_MIN_PHI = {2: 0.2, 3: 0.2}
 #: Neighbour-list radius r_list / sigma of the "lists" engine, by dimension, as (packing fraction, r_list)
 #: points interpolated linearly in phi (constant outside): a particle leaves its shell (and rebuilds its
 #: list) after moving (r_list - sigma) / 2 from where the list was built.  Starting values, not tuned except

@@ -12,6 +12,7 @@ from deltagas.model import collide, energy_change
 from deltagas.md import (CellListMD, EventDrivenMD, InelasticCollapseError, NeighbourListMD, OverlapError,
                          random_configuration)
 from deltagas.md import _kernels as K
+from deltagas.md.engine import default_engine
 from naive_md import NaiveMD, shadow_check
 
 CASES = [(1.0, 0.0), (0.8, 0.3), (0.5, 1.0)]
@@ -196,11 +197,17 @@ def test_state_round_trip_continues_bit_for_bit(dim, eng):
 
 
 def test_engine_choice_and_old_states():
-    """engine= picks the class (default config.MD_ENGINE); a state without an engine code (written before
-    there were two engines) is a cell engine's; a state of one engine cannot build the other."""
+    """engine= picks the class (default: by density, :func:`default_engine`); a state without an engine code
+    (written before there were two engines) is a cell engine's; a state of one engine cannot build the
+    other."""
+    classes = {"lists": NeighbourListMD, "cells": CellListMD}
     conf = random_configuration(60, 0.2, 2, seed=2, melt=1)
-    assert type(EventDrivenMD.from_configuration(conf)) is {"lists": NeighbourListMD, "cells": CellListMD}[
-        config.MD_ENGINE]
+    assert type(EventDrivenMD.from_configuration(conf)) is classes[default_engine(0.2, 2)]
+    for phi in (0.02, 0.3):  # either side of the crossover: the constructor goes by the density it is given
+        dilute = random_configuration(60, phi, 2, seed=2, melt=1)
+        assert type(EventDrivenMD.from_configuration(dilute)) is classes[default_engine(phi, 2)]
+        assert type(EventDrivenMD.from_configuration(dilute, engine="auto")) is classes[default_engine(phi, 2)]
+    assert type(EventDrivenMD(conf.positions, conf.velocities, conf.box, shell=2.5)) is NeighbourListMD
     c = EventDrivenMD.from_configuration(conf, engine="cells")
     assert type(c) is CellListMD and isinstance(c, EventDrivenMD)
     st = c.state()
@@ -210,6 +217,27 @@ def test_engine_choice_and_old_states():
         NeighbourListMD.from_state(c.state())
     with pytest.raises(ValueError, match="engine"):
         EventDrivenMD.from_configuration(conf, engine="verlet")
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_default_engine_by_density(dim, monkeypatch):
+    """The default engine is the faster one at the densities measured with both engines in one run
+    (docs/md.md, "Choice of engine"): cells where the lists engine was the slower one (phi = 0.01 and 0.05:
+    0.23-0.78x), lists at the target rows of the benchmark (phi = 0.2 in d = 2, 0.25 in d = 3); the
+    switch is at config.MD_LISTS_MIN_PHI; a tunable of one engine picks that engine; a fixed
+    config.MD_ENGINE wins over the density."""
+    monkeypatch.setattr(config, "MD_ENGINE", "auto")
+    for phi in (0.01, 0.05):
+        assert default_engine(phi, dim) == "cells"
+    assert default_engine({2: 0.2, 3: 0.25}[dim], dim) == "lists"
+    assert default_engine(0.45, dim) == "lists"
+    thr = config.MD_LISTS_MIN_PHI[dim]
+    assert default_engine(thr, dim) == "lists" and default_engine(thr * (1 - 1e-9), dim) == "cells"
+    assert default_engine(0.01, dim, ["shell"]) == "lists"
+    assert default_engine(0.45, dim, ["occupancy"]) == "cells"
+    assert default_engine(0.01, dim, ["cell_min"]) == "cells"  # a tunable of both engines: by density
+    monkeypatch.setattr(config, "MD_ENGINE", "lists")
+    assert default_engine(0.01, dim) == "lists"
 
 
 def test_clock_renormalisation_keeps_absolute_time(eng):

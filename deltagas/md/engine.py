@@ -1,9 +1,10 @@
 """Event-driven molecular dynamics of Delta-model disks (d = 2) and spheres (d = 3) in a periodic box.
 
 :class:`EventDrivenMD` is a thin, validated layer over numba kernels, with two engines behind one API
-(``engine=``): ``"lists"`` (the default, ``deltagas.md._nlist_kernels``: neighbour lists with a shell,
+(``engine=``): ``"lists"`` (the default at moderate and high density, ``deltagas.md._nlist_kernels``: neighbour lists with a shell,
 Paul's bucketed O(1) calendar, storage in Morton order) and ``"cells"`` (``deltagas.md._kernels``:
-cell lists, a tournament tree; the earlier engine, the benchmark baseline).  Both keep one event per
+cell lists, a tournament tree; the earlier engine, the benchmark baseline and the default in dilute
+systems, where it is the faster one: :func:`default_engine`).  Both keep one event per
 particle with lazy invalidation by collision counters and lazy streaming, renumber the particles in
 spatial order from time to time (arrays handed out are always in the original particle order), and share
 the collision, its observables and the clock handling.  The dynamics is exact: particles fly freely between binary collisions, which follow
@@ -23,6 +24,7 @@ import numpy as np
 
 from .. import config
 from .._validation import check_alpha, check_delta, check_positive
+from ..theory.gas import packing_fraction
 from . import _kernels as K
 from . import _nlist_kernels as L
 
@@ -84,10 +86,38 @@ _ENGINE_CODES = {"cells": 0, "lists": 1}
 
 
 def _engine_class(name):
-    name = config.MD_ENGINE if name is None else name
     if name not in _ENGINE_CODES:
-        raise ValueError(f"engine must be one of {sorted(_ENGINE_CODES)}, got {name!r}")
+        raise ValueError(f"engine must be one of {sorted(_ENGINE_CODES) + ['auto']}, got {name!r}")
     return CellListMD if name == "cells" else NeighbourListMD
+
+
+def default_engine(phi, dim, tuning=()):
+    """The engine ``engine=None`` (or ``"auto"``) picks: the one that a tunable in ``tuning`` belongs to
+    (``shell`` -> "lists", ``occupancy`` -> "cells"), else ``config.MD_ENGINE`` unless that is "auto", else
+    by density: "cells" below ``config.MD_LISTS_MIN_PHI[dim]`` (where the neighbour-list engine spends most
+    of its time on shell exits and is the slower one, as measured in docs/md.md, "Choice of engine"),
+    "lists" at and above it."""
+    own = {name for name in tuning if name not in set(CellListMD._TUNABLES) & set(NeighbourListMD._TUNABLES)}
+    for cls in (NeighbourListMD, CellListMD):
+        if own and own <= set(cls._TUNABLES):
+            return cls.ENGINE
+    if config.MD_ENGINE != "auto":
+        return config.MD_ENGINE
+    return "cells" if phi < config.MD_LISTS_MIN_PHI[dim] else "lists"
+
+
+def _auto_engine(args, kw):
+    """:func:`default_engine` for the arguments of an :class:`EventDrivenMD` call (positions, velocities,
+    box, ..., sigma); "lists" if they are malformed (the constructor then says what is wrong)."""
+    try:
+        pos = np.asarray(kw["positions"] if "positions" in kw else args[0], dtype=float)
+        box = kw["box"] if "box" in kw else args[2]
+        n, dim = pos.shape
+        sigma = float(kw.get("sigma", 1.0))
+        phi = packing_fraction(n / float(np.prod(_as_box(box, dim, sigma))), sigma, dim)
+        return default_engine(phi, dim, [k for k in kw if k in _ALL_TUNABLES])
+    except (ValueError, TypeError, IndexError, KeyError):
+        return "lists"
 
 
 def default_shell(phi, dim):
@@ -124,10 +154,10 @@ class EventDrivenMD:
         Initial absolute time.
     images : array_like of int, shape (N, d), optional
         Periodic image counters of the positions (for unwrapped trajectories).
-    engine : {"lists", "cells"}, optional
-        The event-driven engine (default ``config.MD_ENGINE``): ``EventDrivenMD(..., engine="cells")``
-        returns a :class:`CellListMD`, else a :class:`NeighbourListMD`; both have this API and the same
-        physics.
+    engine : {"auto", "lists", "cells"}, optional
+        The event-driven engine: ``EventDrivenMD(..., engine="cells")`` returns a :class:`CellListMD`,
+        ``engine="lists"`` a :class:`NeighbourListMD`; both have this API and the same physics.  None or
+        "auto" (the default) picks the faster one for the density, :func:`default_engine`.
     **tuning
         Engine tunables: ``shell``, ``cell_min``, ``calendar``, ``bucket_events``, ``prefetch`` (lists),
         ``cell_min``, ``occupancy`` (cells); see the engine classes.  Others: ValueError.
@@ -139,8 +169,8 @@ class EventDrivenMD:
 
     def __new__(cls, *args, engine=None, **kw):
         if cls is EventDrivenMD:
-            cls = _engine_class(engine)
-        elif engine is not None and _engine_class(engine) is not cls:
+            cls = _engine_class(_auto_engine(args, kw) if engine in (None, "auto") else engine)
+        elif engine not in (None, "auto") and _engine_class(engine) is not cls:
             raise ValueError(f"engine={engine!r} does not match {cls.__name__}")
         return object.__new__(cls)
 
@@ -605,7 +635,8 @@ class CellListMD(EventDrivenMD):
 
 
 class NeighbourListMD(EventDrivenMD):
-    """The neighbour-list engine (``engine="lists"``, the default; ``deltagas.md._nlist_kernels``).
+    """The neighbour-list engine (``engine="lists"``, the default above a packing fraction, see
+    :func:`default_engine`; ``deltagas.md._nlist_kernels``).
 
     Each particle's events are its collisions with the particles listed within r_list = ``shell`` sigma
     (default :func:`default_shell`, from ``config.MD_SHELL``) of its shell centre and the moment it has moved (r_list - sigma)/2
@@ -797,3 +828,6 @@ class NeighbourListMD(EventDrivenMD):
 
     def _describe(self):
         return f"engine='lists', shell={self.shell:.4g}, cells={tuple(self.nc[:self.dim])}"
+
+
+_ALL_TUNABLES = set(CellListMD._TUNABLES) | set(NeighbourListMD._TUNABLES)
