@@ -152,12 +152,14 @@ MD_ENGINE = "auto"
 #: Crossover packing fraction of "auto", by dimension: below it the lists engine spends most of its time on
 #: shell exits (their number per collision grows like the mean free path) and the cells engine is faster.
 #: Measured with both engines in one run, benchmarks/md_throughput.py: docs/md.md, "Choice of engine".
-MD_LISTS_MIN_PHI = {2: 0.2, 3: 0.2}
+MD_LISTS_MIN_PHI = {2: 0.15, 3: 0.15}
 #: Neighbour-list radius r_list / sigma of the "lists" engine, by dimension, as (packing fraction, r_list)
 #: points interpolated linearly in phi (constant outside): a particle leaves its shell (and rebuilds its
-#: list) after moving (r_list - sigma) / 2 from where the list was built.  Starting values, not tuned except
-#: d = 3, phi = 0.25: the shell scan and the throughput table are in docs/md.md, section "Performance".
-MD_SHELL = {2: ((0.05, 3.0), (0.2, 2.0), (0.4, 1.5)), 3: ((0.1, 2.0), (0.25, 1.5), (0.45, 1.3))}
+#: list) after moving (r_list - sigma) / 2 from where the list was built.  A larger shell trades shell exits
+#: (the largest cost per collision) for longer lists; the values are the best of shell scans at
+#: phi = 0.1-0.2 (d = 2) and 0.15-0.25 (d = 3); the dense points (phi >= 0.4) are not tuned.  The scans and
+#: the profile: docs/md.md, section "Performance".
+MD_SHELL = {2: ((0.1, 3.0), (0.2, 2.0), (0.4, 1.5)), 3: ((0.2, 2.0), (0.25, 1.75), (0.45, 1.3))}
 #: Calendar of the "lists" engine: "buckets" (Paul's O(1) queue) or "tree" (the tournament tree, for
 #: comparison); mean events per bucket and the time span of the bucket ring, in mean event times.
 MD_CALENDAR = "buckets"
