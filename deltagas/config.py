@@ -152,7 +152,7 @@ MD_ENGINE = "auto"
 #: Crossover packing fraction of "auto", by dimension: below it the lists engine spends most of its time on
 #: shell exits (their number per collision grows like the mean free path) and the cells engine is faster.
 #: Measured with both engines in one run, benchmarks/md_throughput.py: docs/md.md, "Choice of engine".
-MD_LISTS_MIN_PHI = {2: 0.15, 3: 0.15}
+MD_LISTS_MIN_PHI = {2: 0.15, 3: 0.2}
 #: Neighbour-list radius r_list / sigma of the "lists" engine, by dimension, as (packing fraction, r_list)
 #: points interpolated linearly in phi (constant outside): a particle leaves its shell (and rebuilds its
 #: list) after moving (r_list - sigma) / 2 from where the list was built.  A larger shell trades shell exits

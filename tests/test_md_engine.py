@@ -146,8 +146,10 @@ def test_same_event_sequence_as_the_brute_force_engine(dim, alpha, delta, ncells
     one partner)."""
     conf = random_configuration(50, 0.2, dim, seed=11, melt=3)
     cell_min = 1.0 if ncells is None else conf.box[0] / (ncells + 0.5)
+    # a shell that leaves >= 3 lists engine cells per axis in the ncells=None case (the default shell may not)
+    kw = {"shell": min(2.0, conf.box[0] / 3.01)} if eng == "lists" else {}
     e = EventDrivenMD.from_configuration(conf, alpha=alpha, delta=delta, log_collisions=300, cell_min=cell_min,
-                                         engine=eng)
+                                         engine=eng, **kw)
     assert ncells is None and e.nc[:dim].min() >= 3 or np.all(e.nc[:dim] == ncells)
     ref = NaiveMD(conf.positions, conf.velocities, conf.box, alpha, delta).run(300)
     while e.n_collisions < 300:
