@@ -1,6 +1,6 @@
 """Throughput of the event-driven MD engines (deltagas.md): collisions and events per second on one core,
-the neighbour-list engine (``engine="lists"``, the default) against the cell-list engine (``"cells"``, the
-earlier one) measured in the same run.
+the neighbour-list engine (``engine="lists"``, the default from phi = 0.15 in d = 2 and 0.2 in d = 3) against
+the cell-list engine (``"cells"``, the earlier one, the default below) measured in the same run.
 
     python benchmarks/md_throughput.py --quick          # the target rows (20-40 s)
     python benchmarks/md_throughput.py                  # the full table (~1 h: run it in parts, below)
