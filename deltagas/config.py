@@ -121,12 +121,17 @@ DSMC_SHEAR_DECAYS = 1.5
 #: fewest particles per cell.
 #: Heat-mode runs (deltagas.dsmc.heat): replicas (even: amplitudes of alternating sign), waves per
 #: replica and kind, the amplitude A of delta T/T and delta n/n, the window (from DSMC_HEAT_SKIP mean free
-#: times after a wave, DSMC_HEAT_DECAYS theoretical decay times of the heat mode).
+#: times after a wave, DSMC_HEAT_DECAYS theoretical decay times of the heat mode).  Method (b) (the heat flux
+#: against the gradients, with the kinetic transient of the wave's start fitted) starts at DSMC_HEAT_FLUX_SKIP;
+#: the plain regression without the transient (a cross-check) at DSMC_HEAT_PLAIN_SKIP, when the transient,
+#: exp(-(nu_kappa - z_T) t), is below 1 %.
 DSMC_HEAT_REPLICAS = 32
 DSMC_HEAT_KICKS = 8
 DSMC_HEAT_AMPLITUDE = 0.2
 DSMC_HEAT_SKIP = 5.0
 DSMC_HEAT_DECAYS = 2.5
+DSMC_HEAT_FLUX_SKIP = 2.0
+DSMC_HEAT_PLAIN_SKIP = 10.0
 #: The default star design of deltagas.dsmc.heat (k l, dx/l, dt/tau; base: middle k, smallest dx, dt).
 DSMC_HEAT_KLS = (0.15, 0.2, 0.3)
 DSMC_HEAT_CELLS = (0.25, 0.5, 1.0)

@@ -138,6 +138,17 @@ def heat_jobs(spec) -> tuple[list[Job], list[Job]]:
     """The dsmc.heat and dsmc.gap jobs of a heat specification (see :data:`CAMPAIGNS`), seeded as in
     :func:`deltagas.dsmc.heat`: design point i gets seed + 7919 i, the gap at the j-th smallest dt
     seed + 1000003 + j."""
+    from .. import config
+    from ..dsmc.slab import KERNEL_VERSION
+
+    # every parameter that changes what a job runs or how its record is analysed is part of its id: the
+    # windows (t_skip and decays set the segment lengths; t_flux and t_plain the estimators) and the kernel
+    window = {"t_skip": float(spec.get("t_skip", config.DSMC_HEAT_SKIP)),
+              "decays": float(spec.get("decays", config.DSMC_HEAT_DECAYS)),
+              "t_flux": float(spec.get("t_flux", config.DSMC_HEAT_FLUX_SKIP)),
+              "t_plain": float(spec.get("t_plain", config.DSMC_HEAT_PLAIN_SKIP)), "kernel": KERNEL_VERSION}
+    gap_window = {"t_skip": window["t_skip"], "decays": float(spec["gap"].get("decays", config.DSMC_GAP_DECAYS)),
+                  "kernel": KERNEL_VERSION}
     heat, gap = [], []
     for (alpha, dim), pts in spec["points"].items():
         delta = 0.0 if alpha == 1.0 else 1.0
@@ -145,12 +156,12 @@ def heat_jobs(spec) -> tuple[list[Job], list[Job]]:
             k, dx, dt = pt[:3]
             kicks = max(1, int(round(spec["kicks"] * (pt[3] if len(pt) > 3 else 1.0))))
             heat.append(Job.make("dsmc.heat", {"alpha": alpha, "dim": dim, "k_l": k, "cell": dx, "dt": dt,
-                                               "delta": delta, "replicas": spec["replicas"], "kicks": kicks},
-                                 spec["seed"] + 7919 * i))
+                                               "delta": delta, "replicas": spec["replicas"], "kicks": kicks,
+                                               **window}, spec["seed"] + 7919 * i))
         if alpha < 1.0:
             for j, dt in enumerate(sorted({pt[2] for pt in pts})):
                 gap.append(Job.make("dsmc.gap", {"alpha": alpha, "dim": dim, "dt": dt, "delta": delta,
-                                                 **spec["gap"]}, spec["seed"] + 1000003 + j))
+                                                 **spec["gap"], **gap_window}, spec["seed"] + 1000003 + j))
     return heat, gap
 
 

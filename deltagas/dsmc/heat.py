@@ -58,10 +58,23 @@ from . import _kernels as K
 from .homogeneous import check_int
 from .inhomogeneous import _fit_decay, equilibration_time, fit_design, jackknife, kick_schedule, star_design
 from .observables import frequency_constant
-from .slab import SlabDSMC, Wave
+from .slab import KERNEL_VERSION, SlabDSMC, Wave
 
 #: Wave kinds of a heat run.
 HEAT_WAVES = ("temperature", "density")
+#: The layout of a HeatRun record: 2 = method (b) with the kinetic transient fitted (from ``t_flux``), the
+#: plain regression from ``t_plain`` beside it.  Records of other layouts are refused (their method (b) is
+#: another estimator); ``scripts/heat_window_scan.py`` re-analyses their stored series.
+HEAT_LAYOUT = 2
+#: Bounds of the transient's decay rate (1/tau) in method (b): above the hydrodynamic rates of the design
+#: (the heat mode and the sound damping are below 0.25 / tau), below the time resolution of the samples.
+TRANSIENT_RATES = (0.25, 3.0)
+
+
+def check_kernel(kernel):
+    """A job may name the slab kernel it was designed for (it is part of the job's id): refuse another."""
+    if kernel is not None and kernel != KERNEL_VERSION:
+        raise ValueError(f"kernel = {kernel!r}: this package runs the slab kernel {KERNEL_VERSION!r}")
 
 
 def _reference(alpha, dim):
@@ -157,10 +170,11 @@ class GapRun(ResultMixin):
 
 def gap_run(alpha, dim=2, dt=None, *, delta=None, n=None, replicas=None, kicks=None, amplitude=None, seed=0,
             t_skip=None, decays=None, t_equil=None, density=1.0, sigma=1.0, mass=1.0, checkpoint=None, resume=False,
-            max_chunks=None, progress=False, threads=None, chunk_steps=None, callback=None) -> GapRun:
+            max_chunks=None, progress=False, threads=None, chunk_steps=None, callback=None, kernel=None) -> GapRun:
     """Measure the gap z_T of the heat mode (k = 0) by the slab DSMC (see :class:`GapRun`): ``n`` particles per
     replica in 25 cells of l/4, ``replicas`` (even), ``kicks`` uniform changes +-``amplitude`` of T per replica
-    (defaults config.DSMC_GAP_*)."""
+    (defaults config.DSMC_GAP_*); ``kernel``: the slab kernel version the caller expects (checked)."""
+    check_kernel(kernel)
     alpha = check_alpha(alpha)
     if alpha == 1.0:
         raise ValueError("alpha = 1 has no gap (the elastic gas conserves energy: z_T = 0)")
@@ -300,6 +314,27 @@ class HeatRun(ResultMixin):
     kappa_bar_flux_a2_temperature: MeanErr = dataclasses.field(default_factory=lambda: MeanErr(math.nan, math.nan, 0))
     kappa_bar_flux_a2_density: MeanErr = dataclasses.field(default_factory=lambda: MeanErr(math.nan, math.nan, 0))
     a2_coefficient: MeanErr = dataclasses.field(default_factory=lambda: MeanErr(math.nan, math.nan, 0))
+    # method (b)'s kinetic transient: its decay rate (1/tau), and the plain regression (no transient) from
+    # ``plain_window`` on (a cross-check: both estimate the same kappa_bar once the transient has died out)
+    transient_rate: MeanErr = dataclasses.field(default_factory=lambda: MeanErr(math.nan, math.nan, 0))
+    kappa_bar_flux_plain: MeanErr = dataclasses.field(default_factory=lambda: MeanErr(math.nan, math.nan, 0))
+    mu_bar_flux_plain: MeanErr = dataclasses.field(default_factory=lambda: MeanErr(math.nan, math.nan, 0))
+    flux_window: tuple = ()
+    plain_window: tuple = ()
+    layout: int = HEAT_LAYOUT
+
+    @classmethod
+    def from_dict(cls, d: dict):
+        """As :meth:`ResultMixin.from_dict`; a record of another layout (see :data:`HEAT_LAYOUT`) is refused
+        with a ValueError that says what differs."""
+        layout = d.get("layout", 1)
+        if layout != HEAT_LAYOUT:
+            raise ValueError(
+                f"HeatRun.from_dict: a record of layout {layout} (package {d.get('version', '?')}), this package "
+                f"reads layout {HEAT_LAYOUT}: its method (b) is the plain regression from t_skip without the "
+                "kinetic transient, a different estimator; re-run the job (the job id now holds the window and the "
+                "kernel), or re-analyse the record's series with scripts/heat_window_scan.py")
+        return super().from_dict(d)
 
     def table(self) -> str:
         th = self.theory
@@ -311,7 +346,10 @@ class HeatRun(ResultMixin):
             f"            kappa_bar {self.kappa_bar_modes:.4f}  mu_bar {self.mu_bar_modes:.4f}  "
             f"eta_bar from the sound damping {self.eta_bar_longitudinal:.4f}",
             f"  flux:     kappa_bar {self.kappa_bar_flux:.4f}  mu_bar {self.mu_bar_flux:.4f}  Burnett u-term "
-            f"{self.burnett_u:.3f}  kinetic share {self.kinetic_fraction.mean:.4f}",
+            f"{self.burnett_u:.3f}  kinetic share {self.kinetic_fraction.mean:.4f}  transient rate "
+            f"{self.transient_rate:.3f} / tau",
+            f"            plain (no transient, from {self.plain_window[0] if self.plain_window else math.nan:g} tau): "
+            f"kappa_bar {self.kappa_bar_flux_plain:.4f}  mu_bar {self.mu_bar_flux_plain:.4f}",
             f"            temperature waves alone: kappa_bar {self.kappa_bar_flux_temperature:.4f}, density waves "
             f"alone: {self.kappa_bar_flux_density:.4f}",
             f"  source:   z_T {self.z_T_source:.5f}  z_n {self.z_n_source:.5f}  zeta1 {self.zeta1_source:.4f}",
@@ -365,13 +403,42 @@ def fit_modes(ref, k, t, data, scale, guess):
     return sol.x[:npar], float(np.sqrt(np.mean(sol.fun**2)))
 
 
-def _regress(y, xs):
-    """Real coefficients beta of y = sum beta_j x_j for complex samples (least squares on Re and Im)."""
+def _regress(y, xs, residual=False):
+    """Real coefficients beta of y = sum beta_j x_j for complex samples (least squares on Re and Im);
+    with ``residual``: (beta, residual sum of squares)."""
     Y = np.concatenate([y.real, y.imag])
     X = np.stack([np.concatenate([x.real, x.imag]) for x in xs], axis=1)
     ok = np.isfinite(Y) & np.all(np.isfinite(X), axis=1)
     beta, *_ = np.linalg.lstsq(X[ok], Y[ok], rcond=None)
+    if residual:
+        return beta, float(np.sum((Y[ok] - X[ok] @ beta) ** 2))
     return beta
+
+
+def regress_transient(ys, regs, ts, rate=None, bounds=TRANSIENT_RATES):
+    """Method (b) with the kinetic transient: y_w(t) = sum_j beta_j x_wj(t) + c_w exp(-rate t) for the series
+    of every wave w (``ys``: complex arrays; ``regs``: per wave the list of regressors; ``ts``: per wave the
+    times after the wave), real beta shared, c_w complex per wave, one rate (the kinetic relaxation of the
+    heat flux from the wave's local-equilibrium start, docs/dsmc.md).  ``rate``: fixed, else fitted within
+    ``bounds`` (variable projection: beta and c_w are linear).  Returns (beta, rate)."""
+    from scipy.optimize import minimize_scalar
+
+    Y = np.concatenate(ys)
+    X = [np.concatenate([r[j] for r in regs]) for j in range(len(regs[0]))]
+    edges = np.cumsum([0] + [len(y) for y in ys])
+
+    def design(lam):
+        out = list(X)
+        for w, t in enumerate(ts):
+            e = np.zeros(Y.size, complex)
+            e[edges[w]:edges[w + 1]] = np.exp(-lam * np.asarray(t, float))
+            out += [e, 1j * e]
+        return out
+
+    if rate is None:
+        rate = float(minimize_scalar(lambda lam: _regress(Y, design(lam), True)[1], bounds=bounds,
+                                     method="bounded", options={"xatol": 1e-5}).x)
+    return _regress(Y, design(rate))[:len(X)], rate
 
 
 def _combine(a_full, a_loo, b_full, b_loo, extra_var_a=0.0):
@@ -412,9 +479,9 @@ def _wave_settings(replicas, kicks, amplitude):
 
 
 def heat_point(alpha, dim=2, k_l=0.2, cell=None, dt=None, *, delta=None, per_cell=None, replicas=None, kicks=None,
-               amplitude=None, seed=0, t_skip=None, decays=None, t_equil=None, z_T=None, density=1.0, sigma=1.0,
-               mass=1.0, progress=False, threads=None, checkpoint=None, resume=False, max_chunks=None,
-               chunk_steps=None, callback=None) -> HeatRun:
+               amplitude=None, seed=0, t_skip=None, decays=None, t_flux=None, t_plain=None, t_equil=None, z_T=None,
+               density=1.0, sigma=1.0, mass=1.0, progress=False, threads=None, checkpoint=None, resume=False,
+               max_chunks=None, chunk_steps=None, callback=None, kernel=None) -> HeatRun:
     """kappa_bar(k) and mu_bar(k) at one design point by methods (a) and (b) (see the module docstring).
 
     Parameters
@@ -427,19 +494,30 @@ def heat_point(alpha, dim=2, k_l=0.2, cell=None, dt=None, *, delta=None, per_cel
         delta n/n); defaults config.DSMC_HEAT_REPLICAS, _KICKS, _AMPLITUDE.
     t_skip, decays, t_equil
         The window (:func:`heat_window`; defaults config.DSMC_HEAT_SKIP, config.DSMC_HEAT_DECAYS) and the
-        equilibration before the first wave (default as for the shear wave).
+        equilibration before the first wave (default as for the shear wave).  The window of method (a) and
+        of the source regression; it sets the runs' length (``t_skip`` + ``decays`` decay times).
+    t_flux, t_plain
+        Starts of method (b) (the constitutive relation with the kinetic transient, default
+        config.DSMC_HEAT_FLUX_SKIP) and of the plain regression without it (default config.DSMC_HEAT_PLAIN_SKIP);
+        both end where the window ends.
+    kernel
+        The slab kernel version a job was designed for (part of its id); another is refused.
     z_T : MeanErr, optional
         The gap (:func:`gap_run` at the same dt); default the first-Sonine value without error (then method (a)
         leans on the theory; :func:`conductivity` measures it).  0 for the elastic gas.
     checkpoint : path, optional
         Base path of the two runs' checkpoints (``PATH.temperature.npz``, ``PATH.density.npz``).
     """
+    check_kernel(kernel)
     alpha = check_alpha(alpha)
     dim = check_dim(dim)
     replicas, kicks, amplitude = _wave_settings(replicas, kicks, amplitude)
     t_skip = float(config.DSMC_HEAT_SKIP if t_skip is None else t_skip)
-    if t_skip < 0:
-        raise ValueError(f"t_skip must be >= 0, got {t_skip:g}")
+    t_flux = float(config.DSMC_HEAT_FLUX_SKIP if t_flux is None else t_flux)
+    t_plain = float(config.DSMC_HEAT_PLAIN_SKIP if t_plain is None else t_plain)
+    for name, val in (("t_skip", t_skip), ("t_flux", t_flux), ("t_plain", t_plain)):
+        if not val >= 0:
+            raise ValueError(f"{name} must be >= 0, got {val:g}")
     decays = check_positive(config.DSMC_HEAT_DECAYS if decays is None else decays, "decays")
     boxes = [SlabDSMC(alpha, delta, dim, k_l=k_l, cell=cell, dt=dt, per_cell=per_cell, replicas=replicas,
                       seed=seed + 104729 * i, modes=2, density=density, sigma=sigma, mass=mass, threads=threads)
@@ -475,8 +553,10 @@ def heat_point(alpha, dim=2, k_l=0.2, cell=None, dt=None, *, delta=None, per_cel
                   amplitude=amplitude, z_T=z_T, T_ref=box.T_ref, theory=th, t=t, collisions=collisions,
                   wall_s=sum(s.wall_s for s in statuses), complete=all(s.complete for s in statuses),
                   parameters=dict(box.parameters(), kicks=kicks, amplitude=amplitude, t_skip=t_skip, decays=decays,
-                                  t_equil=t_equil))
-    if done == 0 or np.count_nonzero(win) < 6:
+                                  t_flux=t_flux, t_plain=t_plain, t_equil=t_equil))
+    fwin = (t >= t_flux - 1e-9) & (t <= t_hi + 1e-9)
+    pwin = (t >= t_plain - 1e-9) & (t <= t_hi + 1e-9)
+    if done == 0 or np.count_nonzero(win) < 6 or np.count_nonzero(fwin) < 6:
         return HeatRun(fit_rms=math.nan, fit_window=(t_lo, t_hi), series={}, **_nan_fields(HeatRun, z_T=1),
                        **common)
     sign = _sign(replicas)[:, None, None]
@@ -497,8 +577,9 @@ def heat_point(alpha, dim=2, k_l=0.2, cell=None, dt=None, *, delta=None, per_cel
     ck = -1j * k_red * c_kappa
 
     def estimates(sel):
-        avg = {w: {q: F[w][q][sel][:, :, win].mean(axis=(0, 1))
-                   for q in ("n", "u", "T", "q_kin", "q_col", "source", "a2")} for w in HEAT_WAVES}
+        full_avg = {w: {q: F[w][q][sel].mean(axis=(0, 1))
+                        for q in ("n", "u", "T", "q_kin", "q_col", "source", "a2")} for w in HEAT_WAVES}
+        avg = {w: {q: v[win] for q, v in a.items()} for w, a in full_avg.items()}
         # (a) the modes
         data = [np.stack([avg[w]["n"], avg[w]["u"], avg[w]["T"]], axis=1) for w in HEAT_WAVES]
         p, rms = fit_modes(ref, k_red, tw, data, scale, guess)
@@ -509,22 +590,34 @@ def heat_point(alpha, dim=2, k_l=0.2, cell=None, dt=None, *, delta=None, per_cel
         # temperature fluctuation it has just caused, a bias that would not shrink with more replicas)
         cat = lambda q: np.concatenate([avg[w][q] for w in HEAT_WAVES])  # noqa: E731
         regs = [cat("T"), cat("n"), 1j * k_red * cat("u")]
-        fl = _regress((cat("q_kin") + cat("q_col")) / ck, regs)
-        kin = _regress(cat("q_kin") / ck, regs)
+        # method (b): from t_flux, with the kinetic transient (one rate for both waves, fitted)
+        fa = {w: {q: v[fwin] for q, v in a.items()} for w, a in full_avg.items()}
+        fregs = {w: [fa[w]["T"], fa[w]["n"], 1j * k_red * fa[w]["u"]] for w in HEAT_WAVES}
+        fy = {w: (fa[w]["q_kin"] + fa[w]["q_col"]) / ck for w in HEAT_WAVES}
+        tf = [t[fwin]] * len(HEAT_WAVES)
+        fl, lam = regress_transient([fy[w] for w in HEAT_WAVES], [fregs[w] for w in HEAT_WAVES], tf)
+        kin, _ = regress_transient([fa[w]["q_kin"] / ck for w in HEAT_WAVES], [fregs[w] for w in HEAT_WAVES], tf,
+                                   rate=lam)
+        single = [regress_transient([fy[w]], [fregs[w]], tf[:1], rate=lam)[0][0] for w in HEAT_WAVES]
+        # the plain regression (no transient) from t_plain
+        if np.count_nonzero(pwin) >= 4:
+            pcat = lambda q: np.concatenate([full_avg[w][q][pwin] for w in HEAT_WAVES])  # noqa: E731
+            plain = _regress((pcat("q_kin") + pcat("q_col")) / ck, [pcat("T"), pcat("n"), 1j * k_red * pcat("u")])
+        else:
+            plain = np.full(3, math.nan)
         src = _regress(cat("source") / (-0.5 * d), regs)
-        single = [_regress((avg[w]["q_kin"] + avg[w]["q_col"]) / ck,
-                           [avg[w]["T"], avg[w]["n"], 1j * k_red * avg[w]["u"]])[0] for w in HEAT_WAVES]
         fl4 = _regress((cat("q_kin") + cat("q_col")) / ck, regs + [cat("a2")])
         single4 = [_regress((avg[w]["q_kin"] + avg[w]["q_col"]) / ck,
                             [avg[w]["T"], avg[w]["n"], 1j * k_red * avg[w]["u"], avg[w]["a2"]])[0] for w in HEAT_WAVES]
         return np.array([*p, -heat.real, -snd.real, abs(snd.imag), fl[0], fl[1], fl[2], kin[0] / fl[0],
-                         src[0], src[1], src[2], *single, fl4[0], *single4, fl4[3]]), rms
+                         src[0], src[1], src[2], *single, fl4[0], *single4, fl4[3], lam, plain[0], plain[1]]), rms
 
     allr = np.arange(replicas)
     full, rms = estimates(allr)
     loo = np.array([estimates(np.delete(allr, r))[0] for r in range(replicas)])
     je = [jackknife(full[i], loo[:, i]) for i in range(full.size)]
-    (L33, L31, L22, b, heat, srate, sfreq, kf, mf, bu, share, zs, zns, z1s, kf_T, kf_n, k4, k4_T, k4_n, ca2) = je
+    (L33, L31, L22, b, heat, srate, sfreq, kf, mf, bu, share, zs, zns, z1s, kf_T, kf_n, k4, k4_T, k4_n, ca2, lam,
+     kp, mp) = je
     eta_unit = 2.0 * (d - 1) / d * c_eta * k_red**2
     eta_l = jackknife(-full[2] / eta_unit, -loo[:, 2] / eta_unit)
     jk = {"L33": [full[0], *loo[:, 0]], "L31": [full[1], *loo[:, 1]], "kappa_bar_flux": [full[7], *loo[:, 7]],
@@ -550,7 +643,9 @@ def heat_point(alpha, dim=2, k_l=0.2, cell=None, dt=None, *, delta=None, per_cel
                    mu_bar_flux=mf, burnett_u=bu, kinetic_fraction=share, z_T_source=zs, z_n_source=zns,
                    zeta1_source=z1s, kappa_bar=kappa, mu_bar=mu, kappa_bar_flux_temperature=kf_T,
                    kappa_bar_flux_density=kf_n, kappa_bar_flux_a2=k4, kappa_bar_flux_a2_temperature=k4_T,
-                   kappa_bar_flux_a2_density=k4_n, a2_coefficient=ca2, T=MeanErr(T_meas, float(np.std([F[w]["T0"][:, :, win].mean() for w in HEAT_WAVES])), 2),
+                   kappa_bar_flux_a2_density=k4_n, a2_coefficient=ca2, transient_rate=lam, kappa_bar_flux_plain=kp,
+                   mu_bar_flux_plain=mp, flux_window=(float(t[fwin][0]), float(t[fwin][-1])),
+                   plain_window=(float(t[pwin][0]), float(t[pwin][-1])) if pwin.any() else (), T=MeanErr(T_meas, float(np.std([F[w]["T0"][:, :, win].mean() for w in HEAT_WAVES])), 2),
                    fit_rms=rms, fit_window=(float(t[win][0]), float(t[win][-1])), series=series, loo=jk, **common)
 
 
