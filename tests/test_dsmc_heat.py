@@ -44,6 +44,92 @@ def test_flux_regression_and_the_jackknife_combination():
     assert c.err <= b_err * 1.0001
 
 
+def test_transient_regression_recovers_a_heat_flux_that_relaxes_from_zero(dim):
+    """Fields from exp(L t) (the theory's heat and sound modes, a temperature and a density wave); the heat
+    flux is the constitutive one plus the kinetic transient that makes it vanish at the local-equilibrium
+    start, decaying at the first-Sonine nu_kappa.  Method (b) with the transient gives the coefficients and
+    the rate back from t = 2 tau on; the plain regression from the same start is biased low (by ~ the
+    transient's weight in the window), and from 10 tau it is within 1 %."""
+    from deltagas import nu_kappa_bar, steady_state
+    from deltagas.dsmc.observables import frequency_constant
+
+    ref = reference_state(0.8, dim)
+    st = steady_state(0.8, dim)
+    k = 0.57
+    A = longitudinal_matrix(k, ref)
+    fc = frequency_constant(dim)
+    rate = nu_kappa_bar(0.8, st.delta_star, st.a2, dim=dim) / fc  # 1/tau
+    t = np.arange(1.0, 31.0)  # mean free times
+    kappa, mu, beta = 0.9, -0.08, 0.35
+    ys, regs = [], []
+    for c0 in (np.array([0, 0, 0.1]), np.array([0.1, 0, 0])):
+        c = C._propagate(A, t / fc, c0)  # reduced times
+        x = [c[:, 2], c[:, 0], 1j * k * c[:, 1]]
+        c_start = C._propagate(A, np.zeros(1), c0)[0]
+        q0 = kappa * c_start[2] + mu * c_start[0] + beta * 1j * k * c_start[1]
+        ys.append(kappa * x[0] + mu * x[1] + beta * x[2] - q0 * np.exp(-rate * t))
+        regs.append(x)
+    win = t >= 2
+    got, lam = C.regress_transient([y[win] for y in ys], [[r[win] for r in x] for x in regs], [t[win]] * 2)
+    np.testing.assert_allclose(got, [kappa, mu, beta], rtol=1e-5, atol=1e-6)
+    assert lam == pytest.approx(rate, rel=1e-4)
+
+    def plain(start):
+        w = t >= start
+        return C._regress(np.concatenate([y[w] for y in ys]), [np.concatenate([x[j][w] for x in regs])
+                                                                for j in range(3)])[0]
+
+    assert plain(2) < 0.95 * kappa
+    assert plain(10) == pytest.approx(kappa, rel=0.01)
+
+
+def test_heat_jobs_hold_the_windows_and_the_kernel():
+    """The dsmc.heat and dsmc.gap job ids change with every window parameter and hold the kernel version
+    (a store never reuses a record of another window or kernel); a job naming another kernel is refused."""
+    from deltagas.campaigns.kinds import check_params
+    from deltagas.campaigns.validate import heat_jobs
+    from deltagas.dsmc.slab import KERNEL_VERSION
+
+    spec = {"points": {(0.8, 2): ((0.2, 0.25, 0.1),)}, "replicas": 8, "kicks": 2, "seed": 1,
+            "gap": {"n": 2500, "replicas": 4, "kicks": 1}}
+    heat, gap = heat_jobs(spec)
+    for job in heat + gap:
+        check_params(job.kind, job.parameters)
+        assert job.parameters["kernel"] == KERNEL_VERSION and job.parameters["t_skip"] == 5.0
+    assert heat[0].parameters["t_flux"] == 2.0 and heat[0].parameters["t_plain"] == 10.0
+    for key, val in (("t_skip", 10.0), ("t_flux", 3.0), ("t_plain", 12.0), ("decays", 3.0)):
+        h2, g2 = heat_jobs({**spec, key: val})
+        assert h2[0].id != heat[0].id, key
+        assert (g2[0].id != gap[0].id) == (key in ("t_skip",)), key
+    with pytest.raises(ValueError, match="kernel"):
+        C.heat_point(0.8, 2, 0.3, replicas=4, kicks=1, kernel="slab-1")
+    with pytest.raises(ValueError, match="kernel"):
+        C.gap_run(0.8, 2, 0.1, replicas=4, kicks=1, kernel="slab-0")
+    with pytest.raises(ValueError, match="t_flux"):
+        C.heat_point(0.8, 2, 0.3, replicas=4, kicks=1, t_flux=-1.0)
+
+
+def test_heat_records_of_an_older_layout_are_refused_and_current_ones_are_read():
+    """A record of the current layout reads back to the same run; one without the layout (method (b)
+    without the transient, written before it) is refused with a message that says why and what to do;
+    GapRun records of the same time read unchanged."""
+    r = _synthetic_runs()[0]
+    d = json.loads(json.dumps(r.as_dict()))
+    back = C.HeatRun.from_dict(d)
+    assert back.layout == C.HEAT_LAYOUT and back.kappa_bar_flux == r.kappa_bar_flux and back.k_l == r.k_l
+    old = {k: v for k, v in d.items() if k not in ("layout", "transient_rate", "kappa_bar_flux_plain",
+                                                   "mu_bar_flux_plain", "flux_window", "plain_window")}
+    with pytest.raises(ValueError, match="layout 1.*re-run the job"):
+        C.HeatRun.from_dict(old)
+    nan = {"mean": 0.25, "err": 0.001, "n": 4}
+    g = C.GapRun.from_dict({"alpha": 0.8, "delta": 1.0, "dim": 2, "dt": 0.1, "cell": 0.25, "n": 2500, "replicas": 4,
+                            "kicks": 1, "seed": 1, "amplitude": 0.1, "z_T": nan, "z_T_decay": nan, "z_T_source": nan,
+                            "z_T_theory": 0.2533, "T": nan, "T_ref": 1.0, "fit_window": [5, 20], "t": [1.0],
+                            "decay": [1.0], "decay_err": [0.0], "collisions": 1, "wall_s": 1.0, "complete": True,
+                            "parameters": {}, "version": "0.1.0+unknown"})
+    assert g.z_T.mean == 0.25
+
+
 def test_gap_run_relaxes_at_the_theory_rate_roughly():
     g = C.gap_run(0.8, 2, 0.1, n=2500, replicas=8, kicks=3, amplitude=0.2, seed=2)
     assert g.z_T.mean == pytest.approx(g.z_T_theory, rel=0.05) and g.z_T.err < 0.01
@@ -69,6 +155,11 @@ def test_heat_point_both_methods_in_both_dimensions(dim):
     assert abs(r.z_n_source.mean) < 0.03
     assert 0.5 < r.eta_bar_longitudinal.mean < 1.5
     assert r.heat_rate.mean > 0 and r.sound_frequency.mean > 0
+    # method (b)'s transient relaxes on the kinetic time of the heat flux (first Sonine: nu_kappa, 0.6 / tau),
+    # not on a hydrodynamic one; the plain regression from 10 tau agrees with it
+    assert 0.3 < r.transient_rate.mean < 1.5 and r.flux_window[0] == pytest.approx(2.0, abs=1.0)
+    assert abs(r.kappa_bar_flux_plain.mean - r.kappa_bar_flux.mean) < 3 * math.hypot(r.kappa_bar_flux_plain.err,
+                                                                                      r.kappa_bar_flux.err)
     json.dumps(r.as_dict())  # the series are JSON-ready
     # a measured gap replaces the theory's: method (a) moves by delta z / ((2/d) c_kappa k^2), (b) does not
     z = MeanErr(th["z_T_theory"] * 1.01, 0.001, 8)
@@ -86,9 +177,8 @@ def test_elastic_gas_has_no_mu_and_a_boltzmann_conductivity():
     assert abs(r.z_T_source.mean) < 0.01  # the elastic gas has no energy source
 
 
-def test_extrapolation_of_a_synthetic_design():
-    """Design points built on kappa(k, dx, dt) = 0.85 - 0.3 (k l)^2 + 0.1 dx^2 + 0.2 dt^2 (and mu likewise)
-    extrapolate to the intercepts; the gap's error is propagated into method (a)."""
+def _synthetic_runs():
+    """HeatRuns of a star design on kappa(k, dx, dt) = 0.85 - 0.3 (k l)^2 + 0.1 dx^2 + 0.2 dt^2 (and mu)."""
     proto = C.HeatRun.__dataclass_fields__
     runs = []
     for kl, dx, dt in C.star_design((0.15, 0.2, 0.3), (0.25, 0.5, 1.0), (0.1, 0.2, 0.4)):
@@ -102,7 +192,13 @@ def test_extrapolation_of_a_synthetic_design():
                               n_cells=100, n=4000, replicas=16, kicks=4, seed=0, amplitude=0.2, T_ref=1.0,
                               fit_rms=1.0, fit_window=(5, 20), theory=C.theory(0.8, 2), t=np.zeros(1), series={},
                               collisions=1, wall_s=1.0, complete=True, parameters={"cell_asked": dx}, **kw))
-    res = C.extrapolate_conductivity(runs)
+    return runs
+
+
+def test_extrapolation_of_a_synthetic_design():
+    """Design points built on kappa(k, dx, dt) = 0.85 - 0.3 (k l)^2 + 0.1 dx^2 + 0.2 dt^2 (and mu likewise)
+    extrapolate to the intercepts; the gap's error is propagated into method (a)."""
+    res = C.extrapolate_conductivity(_synthetic_runs())
     assert res.kappa_bar_flux.mean == pytest.approx(0.85, abs=1e-9)
     assert res.mu_bar.mean == pytest.approx(-0.05, abs=1e-9)
     assert res.slopes["kappa_bar_flux"]["k_l^2"][0] == pytest.approx(-0.3, abs=1e-9)
@@ -189,9 +285,13 @@ def test_window_scan_refits_a_stored_run_from_its_own_window_to_the_same_values(
     scan = _window_scan()
     r = C.heat_point(0.8, dim, 0.3, replicas=8, kicks=2, seed=3)
     rec = json.loads(json.dumps(r.as_dict()))  # as a store record holds it
-    f = scan.refit(rec, r.fit_window[0], r.z_T.mean)
+    f = scan.refit(rec, r.flux_window[0], r.z_T.mean)
     for q in ("kappa_bar_flux", "mu_bar_flux"):
-        assert f[q] == pytest.approx(rec["loo"][q][0], rel=1e-9, abs=1e-12), q
+        assert f[q + "_transient"] == pytest.approx(rec["loo"][q][0], rel=1e-6, abs=1e-9), q
+    fp = scan.refit(rec, r.plain_window[0], r.z_T.mean)
+    for q in ("kappa_bar_flux", "mu_bar_flux"):
+        assert fp[q] == pytest.approx(rec["loo"][q + "_plain"][0], rel=1e-9, abs=1e-12), q
+    f = scan.refit(rec, r.fit_window[0], r.z_T.mean)
     unit = 2.0 / dim * C._units(dim)[0] * r.k**2
     modes_full = -(rec["loo"]["L33"][0] + r.z_T.mean) / unit
     assert f["kappa_bar_modes"] == pytest.approx(modes_full, abs=0.3 * r.kappa_bar_modes.err)

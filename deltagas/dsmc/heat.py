@@ -621,7 +621,8 @@ def heat_point(alpha, dim=2, k_l=0.2, cell=None, dt=None, *, delta=None, per_cel
     eta_unit = 2.0 * (d - 1) / d * c_eta * k_red**2
     eta_l = jackknife(-full[2] / eta_unit, -loo[:, 2] / eta_unit)
     jk = {"L33": [full[0], *loo[:, 0]], "L31": [full[1], *loo[:, 1]], "kappa_bar_flux": [full[7], *loo[:, 7]],
-          "mu_bar_flux": [full[8], *loo[:, 8]]}
+          "mu_bar_flux": [full[8], *loo[:, 8]], "kappa_bar_flux_plain": [full[-2], *loo[:, -2]],
+          "mu_bar_flux_plain": [full[-1], *loo[:, -1]]}
     ka, ma, kappa, mu = _method_a(jk, z_T, k_red, d)
     # the averaged series and the fitted model, for figures
     A = _model_matrix(ref, k_red, *full[:4])
