@@ -574,10 +574,12 @@ _SECTION_TEXT = {
     "DSMC heat": (
         "## DSMC: heat conductivity kappa_bar and diffusive conductivity mu_bar\n\n"
         "Temperature and density waves (delta T/T, delta n/n = +-0.2 cos kx, quiet starts) in the steady state of "
-        "the slab DSMC, analysed from 5 mean free times after the wave: (a) the heat and sound modes, the "
+        "the slab DSMC: (a) the heat and sound modes from 5 mean free times after the wave, the "
         "fitted linearised Navier-Stokes matrix L(k) with the k = 0 gap z_T measured by uniform temperature "
-        "changes, kappa_bar = -(L33 + z_T)/((2/d) c_kappa k^2); (b) the constitutive relation (2.27), the "
-        "measured heat flux (kinetic + collisional transfer) against the measured gradients; combined with "
+        "changes, kappa_bar = -(L33 + z_T)/((2/d) c_kappa k^2); (b) the constitutive relation (2.27) from 2 mean "
+        "free times, the measured heat flux (kinetic + collisional transfer) against the measured gradients "
+        "with the kinetic transient of the wave's local-equilibrium start, c exp(-rate t), fitted beside them "
+        "(the plain regression from 10 mean free times is the cross-check; docs/dsmc.md); combined with "
         "their jackknife covariance; every design point extrapolated to k, dx, dt -> 0. Theory: first-Sonine "
         "(4.3), (4.4) with the verified and with the printed nu_kappa (ap2.6); deviation in sigma from each. "
         "Elastic disks: the converged Boltzmann kappa_bar = 1.0297 (Sonine series, deltagas.verify), mu_bar = 0."),

@@ -725,6 +725,9 @@ class ConductivityResult(ResultMixin):
     runs: list
     wall_s: float
     version: str = __version__
+    #: the cross-check of method (b): the plain regression (no transient) from the late window, extrapolated
+    #: likewise (``kappa_bar``, ``mu_bar``), and the transient's mean decay rate (1/tau) over the design
+    plain: dict = dataclasses.field(default_factory=dict)
 
     def table(self) -> str:
         lines = [f"kappa_bar and mu_bar of the steady state, alpha = {self.alpha:g}, d = {self.dim}, extrapolated to "
@@ -752,6 +755,11 @@ class ConductivityResult(ResultMixin):
             kt, kn = ws["temperature"]["kappa_bar"], ws["density"]["kappa_bar"]
             lines.append(f"  flux method on one wave kind alone: temperature waves {kt['mean']:.4f} +- {kt['err']:.4f}, "
                          f"density waves {kn['mean']:.4f} +- {kn['err']:.4f}")
+        pl = self.plain
+        if pl.get("kappa_bar") and pl.get("mu_bar"):
+            lines.append(f"  method (b) cross-check, the plain regression from the late window: kappa_bar "
+                         f"{pl['kappa_bar']['mean']:.4f} +- {pl['kappa_bar']['err']:.4f}, mu_bar {pl['mu_bar']['mean']:.4f} "
+                         f"+- {pl['mu_bar']['err']:.4f}; transient rate {pl['transient_rate']:.3f} / tau")
         lines.append("  design points:")
         for r in self.runs:
             lines.append(f"    k l={r.k_l:<5g} dx={r.cell:<6.4g} dt={r.dt:<5g} kappa_bar modes {r.kappa_bar_modes:.4f} "
@@ -821,12 +829,21 @@ def extrapolate_conductivity(runs, gaps=(), quartic=False) -> ConductivityResult
             split[w] = {"kappa_bar": me.as_dict(), "slopes": sl, "chi2": c2}
         except (ValueError, AttributeError):
             split[w] = None
+    plain = {}
+    for q in ("kappa_bar", "mu_bar"):
+        try:
+            me, sl, c2 = fit_design(_points(runs, f"{q}_flux_plain", 0.0, d), quartic)
+            plain[q] = dict(me.as_dict(), slopes=sl, chi2=c2)
+        except (ValueError, AttributeError):
+            plain[q] = None
+    rates = [r.transient_rate.mean for r in runs if math.isfinite(r.transient_rate.mean)]
+    plain["transient_rate"] = float(np.mean(rates)) if rates else math.nan
     z = MeanErr(r0.z_T.mean, z_err, r0.z_T.n)
     return ConductivityResult(alpha=r0.alpha, delta=r0.delta, dim=d, **out,
                               **{k: th[k] for k in ("kappa_bar_theory_verified", "kappa_bar_theory_seed",
                                                     "mu_bar_theory_verified", "mu_bar_theory_seed")},
                               z_T=z, sigmas=sig, slopes=slopes, chi2=chi2, agreement=agree, burnett=burnett,
-                              wave_split=split,
+                              wave_split=split, plain=plain,
                               gaps=list(gaps), runs=runs,
                               wall_s=float(sum(r.wall_s for r in runs) + sum(g.wall_s for g in gaps)))
 
