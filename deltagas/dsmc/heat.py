@@ -27,7 +27,10 @@ after a wave (the heat flux needs a few mean free times to build up from the loc
 (b) Constitutive relation.  The measured heat flux against the measured gradients, (2.27):
     q / (n T v0) = -i k c_kappa (kappa_bar dT/T + mu_bar dn/n + beta_u i k du/v0), fitted by least squares
     over the samples of both waves (beta_u: the Burnett-order term q ~ grad div u, which the sound in the
-    waves excites).  The energy source is fitted the same way, source = -(d/2) (z_T dT/T + z_n dn/n +
+    waves excites), from ``t_flux`` after a wave, with the kinetic transient c_w exp(-rate t) of the
+    local-equilibrium start fitted beside it (:func:`regress_transient`; the normal flux builds up at the
+    heat flux's kinetic rate nu_kappa, docs/dsmc.md); the plain regression from ``t_plain``, where the
+    transient has died out, is the cross-check.  The energy source is fitted the same way, source = -(d/2) (z_T dT/T + z_n dn/n +
     zeta_1 i k du/v0) (zeta^(1) = zeta_1 div u, (3.1)): its z_T(k) against the k = 0 gap is the
     gradient (Burnett) part of the cooling rate, which the heat mode -- method (a) -- cannot tell from the
     heat flux (by the exact energy balance, kappa_bar_modes(k) - kappa_bar_flux(k) =
