@@ -121,14 +121,15 @@ DSMC_SHEAR_DECAYS = 1.5
 #: fewest particles per cell.
 #: Heat-mode runs (deltagas.dsmc.heat): replicas (even: amplitudes of alternating sign), waves per
 #: replica and kind, the amplitude A of delta T/T and delta n/n, the window (from DSMC_HEAT_SKIP mean free
-#: times after a wave, DSMC_HEAT_DECAYS theoretical decay times of the heat mode).  Method (b) (the heat flux
+#: times after a wave, DSMC_HEAT_DECAYS theoretical decay times of the heat mode; from 10 tau the kinetic transient
+#: of the wave's start, exp(-(nu_kappa - z_T) t), is below 1 %: it biased method (a) from 5 tau by 2-4 %).  Method (b) (the heat flux
 #: against the gradients, with the kinetic transient of the wave's start fitted) starts at DSMC_HEAT_FLUX_SKIP;
 #: the plain regression without the transient (a cross-check) at DSMC_HEAT_PLAIN_SKIP, when the transient,
 #: exp(-(nu_kappa - z_T) t), is below 1 %.
 DSMC_HEAT_REPLICAS = 32
 DSMC_HEAT_KICKS = 8
 DSMC_HEAT_AMPLITUDE = 0.2
-DSMC_HEAT_SKIP = 5.0
+DSMC_HEAT_SKIP = 10.0
 DSMC_HEAT_DECAYS = 2.5
 DSMC_HEAT_FLUX_SKIP = 2.0
 DSMC_HEAT_PLAIN_SKIP = 10.0
@@ -137,12 +138,13 @@ DSMC_HEAT_KLS = (0.15, 0.2, 0.3)
 DSMC_HEAT_CELLS = (0.25, 0.5, 1.0)
 DSMC_HEAT_DTS = (0.1, 0.2, 0.4)
 #: The gap of the heat mode (k = 0 runs): particles per replica, replicas (even), waves, amplitude of the
-#: uniform temperature change, window in decay times 1/z_T.
+#: uniform temperature change, window (from DSMC_GAP_SKIP mean free times, over DSMC_GAP_DECAYS decay times 1/z_T).
 DSMC_GAP_N = 5000
 DSMC_GAP_REPLICAS = 16
 DSMC_GAP_KICKS = 8
 DSMC_GAP_AMPLITUDE = 0.1
 DSMC_GAP_DECAYS = 2.5
+DSMC_GAP_SKIP = 5.0
 DSMC_MAX_DT = 1.0
 DSMC_MAX_CELL = 2.0
 DSMC_MIN_PER_CELL = 5

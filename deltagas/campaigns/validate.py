@@ -147,7 +147,7 @@ def heat_jobs(spec) -> tuple[list[Job], list[Job]]:
               "decays": float(spec.get("decays", config.DSMC_HEAT_DECAYS)),
               "t_flux": float(spec.get("t_flux", config.DSMC_HEAT_FLUX_SKIP)),
               "t_plain": float(spec.get("t_plain", config.DSMC_HEAT_PLAIN_SKIP)), "kernel": KERNEL_VERSION}
-    gap_window = {"t_skip": window["t_skip"], "decays": float(spec["gap"].get("decays", config.DSMC_GAP_DECAYS)),
+    gap_window = {"t_skip": float(spec["gap"].get("t_skip", config.DSMC_GAP_SKIP)), "decays": float(spec["gap"].get("decays", config.DSMC_GAP_DECAYS)),
                   "kernel": KERNEL_VERSION}
     heat, gap = [], []
     for (alpha, dim), pts in spec["points"].items():

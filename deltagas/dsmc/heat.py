@@ -188,7 +188,7 @@ def gap_run(alpha, dim=2, dt=None, *, delta=None, n=None, replicas=None, kicks=N
         raise ValueError(f"replicas must be even (pairs of opposite sign), got {replicas}")
     kicks = check_int(config.DSMC_GAP_KICKS if kicks is None else kicks, "kicks", 1)
     amplitude = check_positive(config.DSMC_GAP_AMPLITUDE if amplitude is None else amplitude, "amplitude")
-    t_skip = float(config.DSMC_HEAT_SKIP if t_skip is None else t_skip)
+    t_skip = float(config.DSMC_GAP_SKIP if t_skip is None else t_skip)
     decays = check_positive(config.DSMC_GAP_DECAYS if decays is None else decays, "decays")
     # a homogeneous problem: the box is immaterial; 25 cells of l/4
     box = SlabDSMC(alpha, delta, dim, k_l=1.0, cell=0.25, dt=dt, per_cell=n // 25, replicas=replicas, seed=seed,
