@@ -98,7 +98,7 @@ def test_heat_jobs_hold_the_windows_and_the_kernel():
         assert job.parameters["kernel"] == KERNEL_VERSION
     assert heat[0].parameters["t_skip"] == 10.0 and gap[0].parameters["t_skip"] == 5.0
     assert heat[0].parameters["t_flux"] == 2.0 and heat[0].parameters["t_plain"] == 10.0
-    for key, val in (("t_skip", 10.0), ("t_flux", 3.0), ("t_plain", 12.0), ("decays", 3.0)):
+    for key, val in (("t_skip", 5.0), ("t_flux", 3.0), ("t_plain", 12.0), ("decays", 3.0)):
         h2, g2 = heat_jobs({**spec, key: val})
         assert h2[0].id != heat[0].id, key
         assert g2[0].id == gap[0].id, key  # the gap's window is its own
