@@ -328,7 +328,7 @@ class HeatRun(ResultMixin):
 
     @classmethod
     def from_dict(cls, d: dict):
-        """As :meth:`ResultMixin.from_dict`; a record of another layout (see :data:`HEAT_LAYOUT`) is refused
+        """As ``ResultMixin.from_dict``; a record of another layout (see :data:`HEAT_LAYOUT`) is refused
         with a ValueError that says what differs."""
         layout = d.get("layout", 1)
         if layout != HEAT_LAYOUT:
