@@ -202,6 +202,16 @@ MD_DENSE_SAMPLE = 0.5
 MD_DENSE_BLOCKS = 10
 MD_DENSE_EH_WINDOW = (5.0, 20.0)
 MD_DENSE_MODES = (1, 2, 3)
+#: Shear response (deltagas.md.response.run_shear_response): amplitude of each imposed wave in thermal
+#: speeds, its wave numbers k = 2 pi m / L, antithetic replica pairs, replica length in decay times of the
+#: slowest mode, collision times between replica starts on the base trajectory, groups of replicas of
+#: the error analysis.
+MD_RESPONSE_AMPLITUDE = 0.2
+MD_RESPONSE_MODES = (1, 2)
+MD_RESPONSE_REPLICAS = 200
+MD_RESPONSE_DECAYS = 2.0
+MD_RESPONSE_SPACING = 10.0
+MD_RESPONSE_BLOCKS = 10
 # (tunables of the MD engine go here)
 
 # ==== hydrodynamics (deltagas.hydro) ===============================================================

@@ -8,7 +8,9 @@ so the script can be stopped (or killed by ``timeout``) and restarted; finished 
 
 Points (see :data:`POINTS`): Einstein-Helfand runs (``run_dense``) for d = 2 at alpha = 0.8, 0.9, 1 and
 phi = 0.05, 0.1, 0.2, 0.3, 0.4, for d = 3 at alpha = 0.9; transverse-current runs (``run_viscosity``) for the
-cross-check of the two viscosity estimates; a larger N for the finite-size check.
+cross-check of the two viscosity estimates; a larger N for the finite-size check; shear-response runs
+(``run_shear_response``: decay of imposed transverse waves, tags ``sr_...``) that decide which of the two
+fluctuation estimates is the viscosity of the macroscopic response.
 """
 
 from __future__ import annotations
@@ -35,6 +37,9 @@ POINTS = (
         dict(alpha=0.9, phi=0.05, n=4000, dim=2, modes=(1, 2, 3), decays=300.0, blocks=10, seed=13)),
        ("fs", "eh_d2_a0.9_phi0.2_n4000", "dense",
         dict(alpha=0.9, phi=0.2, n=4000, dim=2, duration=20000.0, seed=15))]
+    # the shear viscosity as a response (imposed waves, run_shear_response) beside the EH and current points
+    + [("sr", f"sr_d2_a{a:g}_phi{p:g}", "response", dict(alpha=a, phi=p, n=1000, dim=2, replicas=500, seed=21 + i))
+       for i, (a, p) in enumerate(((1.0, 0.2), (0.8, 0.2), (0.9, 0.3), (0.8, 0.1), (0.9, 0.2)))]
 )
 POINTS = sorted(POINTS, key=lambda p: (_ORDER.index((p[0], p[3]["alpha"])) if (p[0], p[3]["alpha"]) in _ORDER
                                        else len(_ORDER), abs(p[3]["phi"] - 0.2)))
@@ -43,13 +48,13 @@ POINTS = sorted(POINTS, key=lambda p: (_ORDER.index((p[0], p[3]["alpha"])) if (p
 def _run_point(args):
     out, tag, kind, kw = args
     from deltagas.io import run_record, write_json
-    from deltagas.md import run_dense, run_viscosity
+    from deltagas.md import run_dense, run_shear_response, run_viscosity
 
     done = Path(out) / f"{tag}.json"
     if done.exists():
         return tag, "reused", 0.0
     ck = Path(out) / f"{tag}.ckpt.npz"
-    fn = run_dense if kind == "dense" else run_viscosity
+    fn = {"dense": run_dense, "viscosity": run_viscosity, "response": run_shear_response}[kind]
     t0 = time.perf_counter()
     res = fn(**kw, checkpoint=ck, checkpoint_every=None, resume=ck.exists())
     write_json(done, run_record(f"scripts/md_dense_campaign.py run ({tag})", {"kind": kind, **kw},
@@ -150,11 +155,51 @@ def report(args):
                            zip(res["k"], res["eta_k"], res["eta_k_err"]))
             print(f"\n{tag}: eta_bar(k -> 0) = {_fmt(res['eta_bar']['mean'], res['eta_bar']['err'])}; {ks}; "
                   f"{res['collisions']:.3g} collisions, {res['wall_s']:.0f} s")
+    _response_report(recs)
     if args.figures:
         from deltagas.md.dense import dense_figures
 
         files = dense_figures(rows, Path(args.out) / "figures")
         print("\nfigures: " + ", ".join(str(f) for f in files))
+
+
+def _response_report(recs):
+    """The shear-response points beside the current and EH estimates of the same state (eh_ record):
+    eta_bar(k) mode by mode (same box, same k) and the k -> 0 values."""
+    from deltagas.md import MDDenseResult, MDShearResponseResult
+    from deltagas.stats import MeanErr
+
+    sr = {t: MDShearResponseResult.from_dict(r["result"]) for t, r in recs.items() if t.startswith("sr_")}
+    if not sr:
+        return
+    print("\nShear response (decay of imposed waves, antithetic replica pairs) against the fluctuation estimates "
+          "of the same state: eta_bar(k) at the same k")
+    print("\n| alpha | phi | d | m | k l | response | current | response/current - 1 |")
+    print("|---|---|---|---|---|---|---|---|")
+    rows = []
+    for tag, r in sr.items():
+        eh = recs.get(f"eh_d{r.dim}_a{r.alpha:g}_phi{r.phi:g}")
+        d = MDDenseResult.from_dict(eh["result"]) if eh else None
+        cur = {c["m"]: c for c in d.eta_tc_k} if d else {}
+        for m, kl, e, de in zip(r.modes, r.k_l, r.eta_bar_k, r.eta_bar_k_err):
+            c = cur.get(m)
+            cmp = (_ratio(MeanErr(e, de, r.blocks), MeanErr(c["eta_bar"], c["err"], r.blocks)) if c else "")
+            print(f"| {r.alpha:g} | {r.phi:g} | {r.dim} | {m} | {kl:.3f} | {_fmt(e, de)} | "
+                  f"{_fmt(c['eta_bar'], c['err']) if c else 'n/a'} | {cmp} |")
+        rows.append((r, d))
+    print("\n| alpha | phi | d | response (k -> 0) | current | EH | EH T/T_perp | Enskog | response/Enskog - 1 | "
+          "response/current - 1 | response/EH - 1 | A, heating | replicas, coll., wall |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for r, d in rows:
+        en = r.theory["enskog"]["eta"]
+        f = (lambda x: _fmt(x.mean, x.err) if x is not None else "n/a")
+        rc = _ratio(r.eta_bar, d.eta_tc_bar) if d and d.eta_tc_bar else ""
+        re = _ratio(r.eta_bar, d.eta_bar) if d else ""
+        print(f"| {r.alpha:g} | {r.phi:g} | {r.dim} | {f(r.eta_bar)} | {f(d.eta_tc_bar) if d else 'n/a'} | "
+              f"{f(d.eta_bar) if d else 'n/a'} | {f(d.eta_hydro_bar) if d else 'n/a'} | {en:.6g} | "
+              f"{100 * (r.eta_bar.mean / en - 1):+.1f} % ({(r.eta_bar.mean - en) / r.eta_bar.err:+.1f} sigma) | "
+              f"{rc} | {re} | {r.amplitude:g}, {100 * r.heating:.1f} % | {r.replicas}, {r.collisions:.3g}, "
+              f"{r.wall_s:.0f} s |")
 
 
 def theory(args):
@@ -176,7 +221,7 @@ def main(argv=None):
     p.add_argument("what", choices=("run", "report", "theory"))
     p.add_argument("--out", default="results/dense")
     p.add_argument("--workers", type=int, default=2)
-    p.add_argument("--only", default=None, choices=("eh2", "eh3", "tc", "fs"))
+    p.add_argument("--only", default=None, choices=("eh2", "eh3", "tc", "fs", "sr"))
     p.add_argument("--tags", nargs="+", default=None, help="run: only these points (tags of POINTS), in this order")
     p.add_argument("--figures", action="store_true", help="report: also write the figures")
     args = p.parse_args(argv)

@@ -17,6 +17,8 @@ run_steady, MDSteadyResult                                 steady/equilibrium st
 run_viscosity, MDViscosityResult                           eta(k) -> eta from the transverse current
 run_dense, MDDenseResult                                   dense states: Z, T_st, a2, Einstein-Helfand eta,
                                                            kappa, beside the Enskog and the dilute theories
+run_shear_response, MDShearResponseResult                  eta as a response: decay of imposed transverse
+                                                           waves (antithetic replicas from the steady state)
 observables                                                moments, EOS references, currents, MSD
 """
 
@@ -25,6 +27,7 @@ from .engine import CellListMD, EventDrivenMD, InelasticCollapseError, Neighbour
 from .initial import (Configuration, box_side, lattice_positions, load_configuration,
                       maxwellian_velocities, random_configuration, save_configuration)
 from .dense import MDDenseResult, run_dense
+from .response import MDShearResponseResult, run_shear_response
 from .runs import MDSteadyResult, MDViscosityResult, run_steady, run_viscosity
 
 __all__ = [
@@ -32,5 +35,6 @@ __all__ = [
     "Configuration", "random_configuration", "lattice_positions", "maxwellian_velocities", "save_configuration",
     "load_configuration", "box_side",
     "run_steady", "MDSteadyResult", "run_viscosity", "MDViscosityResult", "run_dense", "MDDenseResult",
+    "run_shear_response", "MDShearResponseResult",
     "observables",
 ]

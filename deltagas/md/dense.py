@@ -41,7 +41,7 @@ from .._version import __version__
 from ..stats import MeanErr, block_average
 from . import observables as obs
 from .initial import _check_n, _check_phi
-from .runs import _collision_time, _drive, _Runner, _start_engine, _state_point
+from .runs import _collision_time, _drive, _Runner, _start_engine, _state_point, enskog_mean_free_path
 
 
 # ------------------------------------------------------------------------------ Helfand analysis
@@ -193,9 +193,10 @@ class MDDenseResult(ResultMixin):
         return "\n".join(lines)
 
 
-def theory_values(alpha, phi, dim, chi=None) -> dict:
+def theory_values(alpha, phi, dim, chi=None, delta=None, mass=1.0) -> dict:
     """The Enskog (at ``phi``) and dilute steady states as dicts (delta_star, a2, z, eta, kappa, mu, zeta1,
-    eta_bulk, T for the model's Delta with dilute T_st = 1)."""
+    eta_bulk, and T: the steady temperature T_st = (m/2) (Delta/Delta*_st)^2 for the model's ``delta``, or 1
+    (the dilute T_st of the default Delta) when ``delta`` is None or alpha = 1)."""
     from ..theory import Enskog, FirstSonine
 
     out = {}
@@ -203,7 +204,8 @@ def theory_values(alpha, phi, dim, chi=None) -> dict:
         st = th.steady_state(alpha, dim, "normal")
         out[key] = {k: float(getattr(st, k)) for k in ("delta_star", "a2", "z", "eta", "kappa", "mu", "zeta1",
                                                         "eta_bulk")}
-        out[key]["T"] = 1.0
+        ds = out[key]["delta_star"]
+        out[key]["T"] = 0.5 * mass * (delta / ds) ** 2 if delta is not None and ds > 0 else 1.0
         out[key]["theory"] = th.describe()
     return out
 
@@ -363,12 +365,9 @@ def _dense_result(runner, alpha, delta, phi, n, dim, seed, mass, sigma, chi, tau
         eb = _estimate(tr[:, None], dt, win, blocks, 1.0 / (2.0 * V * T))
         eta_bulk_bar = MeanErr(eb.mean / e0, eb.err / e0, blocks)
     chi_p = chi_from_pressure(Z, phi, dim, alpha, delta * np.sqrt(mass / (2.0 * r["T"])), r["a2"])
-    th = theory_values(alpha, phi, dim, chi)
-    for key in th:
-        th[key]["T"] = 0.5 * mass * (delta / th[key]["delta_star"]) ** 2 if th[key]["delta_star"] > 0 else 1.0
+    th = theory_values(alpha, phi, dim, chi, delta, mass)
     chi_e = float(obs.chi_eos(phi, dim)) if chi is None else float(chi)
-    lam = (math.sqrt(2) * math.gamma((dim + 1) / 2)
-           / (2 * math.pi ** ((dim - 1) / 2) * dens * sigma ** (dim - 1) * chi_e))
+    lam = enskog_mean_free_path(dens, sigma, dim, chi_e)
     eta_tc = None
     tc_k, t_perp = [], []
     if runner.modes:

@@ -63,6 +63,13 @@ def _collision_time(phi, dim, t0, mass, sigma):
     return 1.0 / float(obs.chi_eos(phi, dim) * obs.boltzmann_collision_frequency(n, t0, mass, sigma, dim))
 
 
+def enskog_mean_free_path(density, sigma, dim, chi) -> float:
+    """Enskog mean free path <v> / nu_E = 2^(1/2) Gamma((d+1)/2) / (2 pi^((d-1)/2) n sigma^(d-1) chi), the
+    length unit of k l in the viscosity runs (``chi``: contact value of the pair correlation)."""
+    return (math.sqrt(2) * math.gamma((dim + 1) / 2)
+            / (2 * math.pi ** ((dim - 1) / 2) * density * sigma ** (dim - 1) * chi))
+
+
 class _Runner:
     """The MD measurement as a stepper of :func:`deltagas.runner.run`: a chunk is one step of duration dt
     (equilibration, then sampling); the snapshot is the engine state and every sample so far."""
@@ -573,10 +580,7 @@ def _viscosity_result(runner, alpha, delta, phi, n, dim, seed, mass, sigma, theo
         runner.J, dim, modes, k, n, rho, dt, tau, blocks, eta_guess)
     e0 = float(eta0(Tm.mean, mass, sigma, dim))
     ds = delta * math.sqrt(mass / (2 * Tm.mean))
-    chi = float(obs.chi_eos(phi, dim))
-    # Enskog mean free path <v> / nu_E = 2^(1/2) Gamma((d+1)/2) / (2 pi^((d-1)/2) n sigma^(d-1) chi)
-    lam = (math.sqrt(2) * math.gamma((dim + 1) / 2)
-           / (2 * math.pi ** ((dim - 1) / 2) * dens * sigma ** (dim - 1) * chi))
+    lam = enskog_mean_free_path(dens, sigma, dim, float(obs.chi_eos(phi, dim)))
     th = dict(theory)
     th["enskog_factor"] = float(obs.enskog_viscosity_ratio(phi, dim))
     th["eta_enskog"] = theory["eta"] * th["enskog_factor"]
@@ -593,17 +597,35 @@ def _viscosity_result(runner, alpha, delta, phi, n, dim, seed, mass, sigma, theo
 
 def transverse_fit(J, dim, modes, k, n, rho, dt, tau, blocks, eta_guess):
     """The transverse-current analysis of a series J (samples x the triples of
-    :func:`observables.transverse_modes`) sampled every ``dt``: C(k, t) per mode, its exponential fit from
-    2 collision times (``tau``) to where C/C(0) first drops below ``config.MD_VISC_FIT_LEVEL``, the same fit
-    on ``blocks`` blocks, eta(k) = rho Gamma/k^2 and its k -> 0 extrapolation (linear in k^2, weighted).
-    ``eta_guess`` sets the longest lag.  Returns (t, C, windows, rates of the whole run, rates per block,
-    eta_k, eta_k_err, eta)."""
+    :func:`observables.transverse_modes`) sampled every ``dt``: C(k, t) per mode of the whole run and of
+    ``blocks`` blocks, fitted by :func:`decay_fit`.  ``eta_guess`` sets the longest lag.  Returns (t, C,
+    windows, rates of the whole run, rates per block, eta_k, eta_k_err, eta)."""
     triples = obs.transverse_modes(dim, modes)
     S = J.shape[0]
-    # fit windows from the whole run: from 2 collision times to where C/C(0) first drops below the level
     max_lag = min(S // blocks - 1, int(math.ceil(4.0 * rho / (eta_guess * k.min() ** 2) / dt)))
     Cw = _corr_by_mode(J, triples, modes, n, max_lag)
     t = np.arange(max_lag + 1) * dt
+    m_blk = S // blocks
+    Cb = np.array([_corr_by_mode(J[b * m_blk:(b + 1) * m_blk], triples, modes, n, max_lag) for b in range(blocks)])
+    windows, rate_whole, rates, eta_k, eta_k_err, eta = decay_fit(t, Cw, Cb, k, rho, tau)
+    return t, Cw, windows, rate_whole, rates, eta_k, eta_k_err, eta
+
+
+def decay_fit(t, Cw, Cb, k, rho, tau):
+    """Shear-mode decay rates and the viscosity from decaying curves, one per wave number.
+
+    ``Cw`` (modes x lags): the curve of the whole data set, ``Cb`` (blocks x modes x lags): the same from
+    independent blocks (of a run, or groups of replicas), on the lags ``t``.  Each curve, normalised by its
+    value at t = 0, is fitted to A exp(-Gamma t) between min(2 ``tau``, t_max/4) and the time t_max where the
+    whole-set curve first drops below ``config.MD_VISC_FIT_LEVEL`` (the windows come from the whole set and
+    are used for every block).  Then eta(k) = rho Gamma / k^2 (the transverse mode of Navier-Stokes,
+    d u_y/dt = (eta/rho) d^2 u_y/dx^2), errors from the block scatter, and its k -> 0 extrapolation
+    (weighted linear fit in k^2; with one k, eta(k_1)).  Returns (windows, rates of the whole set, rates per
+    block, eta_k, eta_k_err, eta as MeanErr)."""
+    Cw = np.asarray(Cw, dtype=float)
+    Cb = np.asarray(Cb, dtype=float)
+    k = np.asarray(k, dtype=float)
+    blocks = Cb.shape[0]
     level = config.MD_VISC_FIT_LEVEL
     windows = []
     for row in Cw:
@@ -611,17 +633,15 @@ def transverse_fit(J, dim, modes, k, n, rho, dt, tau, blocks, eta_guess):
         below = np.nonzero(r < level)[0]
         t_max = t[below[0]] if below.size else t[-1]
         windows.append((min(2.0 * tau, 0.25 * t_max), t_max))
-    rates = np.zeros((blocks, len(modes)))
-    m_blk = S // blocks
+    rates = np.zeros((blocks, len(k)))
     for b in range(blocks):
-        Cb = _corr_by_mode(J[b * m_blk:(b + 1) * m_blk], triples, modes, n, max_lag)
-        for q, row in enumerate(Cb):
+        for q, row in enumerate(Cb[b]):
             rates[b, q] = obs.fit_decay(t, row / row[0], *windows[q])[0]
     rate_whole = np.array([obs.fit_decay(t, row / row[0], *windows[q])[0] for q, row in enumerate(Cw)])
     eta_blk = rho * rates / k**2
     eta_k = rho * rate_whole / k**2
     eta_k_err = eta_blk.std(axis=0, ddof=1) / math.sqrt(blocks)
-    if len(modes) >= 2:
+    if len(k) >= 2:
         A = np.vstack([np.ones_like(k), k**2]).T
         w = 1.0 / np.maximum(eta_k_err, 1e-300)
         coef = np.linalg.lstsq(A * w[:, None], eta_k * w, rcond=None)[0]
@@ -629,4 +649,4 @@ def transverse_fit(J, dim, modes, k, n, rho, dt, tau, blocks, eta_guess):
         eta = MeanErr(float(coef[0]), float(per_block.std(ddof=1) / math.sqrt(blocks)), blocks)
     else:
         eta = MeanErr(float(eta_k[0]), float(eta_k_err[0]), blocks)
-    return t, Cw, windows, rate_whole, rates, eta_k, eta_k_err, eta
+    return windows, rate_whole, rates, eta_k, eta_k_err, eta
