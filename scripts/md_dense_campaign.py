@@ -155,7 +155,7 @@ def report(args):
                            zip(res["k"], res["eta_k"], res["eta_k_err"]))
             print(f"\n{tag}: eta_bar(k -> 0) = {_fmt(res['eta_bar']['mean'], res['eta_bar']['err'])}; {ks}; "
                   f"{res['collisions']:.3g} collisions, {res['wall_s']:.0f} s")
-    _response_report(recs)
+    rows += _response_report(recs)
     if args.figures:
         from deltagas.md.dense import dense_figures
 
@@ -165,13 +165,14 @@ def report(args):
 
 def _response_report(recs):
     """The shear-response points beside the current and EH estimates of the same state (eh_ record):
-    eta_bar(k) mode by mode (same box, same k) and the k -> 0 values."""
+    eta_bar(k) mode by mode (same box, same k) and the k -> 0 values; returns the response rows of the
+    figures."""
     from deltagas.md import MDDenseResult, MDShearResponseResult
     from deltagas.stats import MeanErr
 
     sr = {t: MDShearResponseResult.from_dict(r["result"]) for t, r in recs.items() if t.startswith("sr_")}
     if not sr:
-        return
+        return []
     print("\nShear response (decay of imposed waves, antithetic replica pairs) against the fluctuation estimates "
           "of the same state: eta_bar(k) at the same k")
     print("\n| alpha | phi | d | m | k l | response | current | response/current - 1 |")
@@ -180,7 +181,7 @@ def _response_report(recs):
     for tag, r in sr.items():
         eh = recs.get(f"eh_d{r.dim}_a{r.alpha:g}_phi{r.phi:g}")
         d = MDDenseResult.from_dict(eh["result"]) if eh else None
-        cur = {c["m"]: c for c in d.eta_tc_k} if d else {}
+        cur = {c["m"]: c for c in d.eta_tc_k} if d and d.n == r.n else {}  # same box: same k
         for m, kl, e, de in zip(r.modes, r.k_l, r.eta_bar_k, r.eta_bar_k_err):
             c = cur.get(m)
             cmp = (_ratio(MeanErr(e, de, r.blocks), MeanErr(c["eta_bar"], c["err"], r.blocks)) if c else "")
@@ -200,6 +201,9 @@ def _response_report(recs):
               f"{100 * (r.eta_bar.mean / en - 1):+.1f} % ({(r.eta_bar.mean - en) / r.eta_bar.err:+.1f} sigma) | "
               f"{rc} | {re} | {r.amplitude:g}, {100 * r.heating:.1f} % | {r.replicas}, {r.collisions:.3g}, "
               f"{r.wall_s:.0f} s |")
+    return [{"alpha": r.alpha, "phi": r.phi, "dim": r.dim, "n": r.n, "quantity": "eta_bar (response)",
+             "measured": r.eta_bar.mean, "err": r.eta_bar.err, "enskog": r.theory["enskog"]["eta"],
+             "dilute": r.theory["dilute"]["eta"]} for r, _ in rows]
 
 
 def theory(args):

@@ -1,6 +1,7 @@
 """Simulation job kinds of the campaigns and ``deltagas validate`` (on a tiny campaign)."""
 
 import json
+import math
 
 import pytest
 
@@ -169,4 +170,10 @@ def test_the_dense_section_compares_with_enskog_first(tmp_path):
     assert len(z) == 2 and all(c.primary == "enskog" and c.alternatives == {"first-sonine": 1.0} for c in z)
     assert all(c.ok is not None for c in z)  # phi <= 0.3: the stated criterion
     assert any(c.quantity.startswith("kappa_bar") for c in comps)  # the elastic run
+    # every quantity of the dense table, against Enskog (primary) and the dilute theory, with sigma
+    by = {(c.alpha, c.quantity.split(" (phi")[0]) for c in comps}
+    assert {(0.9, q) for q in ("Z", "T_st", "a2", "eta_bar", "eta_bar (current)")} <= by
+    assert (1.0, "T_st") not in by  # conserved at alpha = 1: not a measurement
+    assert all(math.isfinite(c.sigmas) and "first-sonine" in c.alternatives for c in comps
+               if c.quantity.split(" (phi")[0] in ("Z", "T_st", "a2", "eta_bar", "kappa_bar"))
     assert {f.name for f in files} >= {"dense_Z.png", "dense_eta_bar.png"}

@@ -523,8 +523,8 @@ def _analyse_md_dense(records, fig_dir, formats):
         r = MDDenseResult.from_dict(rec["results"])
         note = f"phi = {r.phi:g}, N = {r.n}, {r.collisions:.3g} collisions"
         for row in r.comparison():
-            if row["quantity"] == "Delta*_st":
-                continue
+            if row["quantity"] == "Delta*_st" or (row["quantity"] == "T_st" and r.alpha == 1.0):
+                continue  # Delta*_st follows T_st; at alpha = 1 the energy (T) is conserved, not measured
             crit, ok = "", None
             if r.phi <= 0.3:
                 limit = {"Z": 0.005, "T_st": 0.01, "eta_bar": 0.05}.get(row["quantity"])
@@ -580,7 +580,7 @@ _SECTION_TEXT = {
         "Dense states (phi = 0.05 ... 0.4) by event-driven MD: Z from the collision virial, T_st, a2, and the shear "
         "viscosity by the Einstein-Helfand route with the collisional momentum transfer (kappa for the elastic "
         "gas), against the revised Enskog theory of docs/enskog.md at the same packing fraction (primary) and the "
-        "dilute first-Sonine theory. Criteria of the dense-theory issue for phi <= 0.3: Z within 0.5 %, T_st within "
+        "dilute first-Sonine theory. Criteria of the dense comparison for phi <= 0.3: Z within 0.5 %, T_st within "
         "1 %, eta_bar within 5 %; a failure there is a measured departure from Enskog, reported as a result."),
     "MD shear": (
         "## Event-driven MD: shear viscosity\n\n"

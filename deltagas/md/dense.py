@@ -444,4 +444,45 @@ def dense_figures(rows, out_dir, formats=("png", "pdf")) -> list:
         fig.tight_layout()
         files += save_figure(fig, out / f"dense_{q}", formats)
         files.append(write_csv(out / f"dense_{q}.csv", ["alpha", "dim", "phi", "md", "err", "enskog", "dilute"], csv))
+    files += _viscosity_methods_figure(rows, out, formats, plt)
+    return files
+
+
+#: the shear-viscosity estimates of the method figure: quantity of the rows -> (marker, label)
+_ETA_METHODS = {"eta_bar": ("o", "Einstein-Helfand (T)"), "eta_bar (current)": ("s", "transverse current"),
+                "eta_bar (EH T/T_perp)": ("^", r"EH $T/T_\perp(k_1)$"),
+                "eta_bar (response)": ("D", "response (imposed waves)")}
+
+
+def _viscosity_methods_figure(rows, out, formats, plt):
+    """eta_bar / eta_bar_Enskog against phi, one panel per (alpha, d), for every viscosity estimate in
+    ``rows`` (:data:`_ETA_METHODS`); nothing when the rows hold only one estimate."""
+    from ..io import save_figure, write_csv
+
+    sel = [r for r in rows if r["quantity"] in _ETA_METHODS]
+    if len({r["quantity"] for r in sel}) < 2:
+        return []
+    states = sorted({(r["alpha"], r["dim"]) for r in sel})
+    fig, axes = plt.subplots(1, len(states), figsize=(3.2 * len(states), 3.4), sharey=True, squeeze=False)
+    csv = []
+    for ax, (alpha, dim) in zip(axes[0], states):
+        for j, (q, (marker, label)) in enumerate(_ETA_METHODS.items()):
+            pts = sorted((r for r in sel if r["quantity"] == q and r["alpha"] == alpha and r["dim"] == dim),
+                         key=lambda r: r["phi"])
+            if not pts:
+                continue
+            x = np.array([r["phi"] for r in pts]) + 0.004 * (j - 1.5)  # side by side
+            ax.errorbar(x, [r["measured"] / r["enskog"] for r in pts], [r["err"] / r["enskog"] for r in pts],
+                        fmt=marker, ms=4, capsize=2, color=f"C{j}", label=label)
+            csv += [[alpha, dim, q, r["phi"], r["measured"], r["err"], r["enskog"]] for r in pts]
+        ax.axhline(1.0, color="k", lw=0.8)
+        ax.axhspan(0.95, 1.05, color="0.9", zorder=0)
+        ax.set_title(f"α = {alpha:g}, d = {dim}", fontsize=9)
+        ax.set_xlabel(r"packing fraction $\phi$")
+    axes[0][0].set_ylabel(r"$\bar\eta_{MD} / \bar\eta_{Enskog}$")
+    axes[0][-1].legend(fontsize=6)
+    fig.tight_layout()
+    files = save_figure(fig, out / "dense_eta_methods", formats)
+    files.append(write_csv(out / "dense_eta_methods.csv", ["alpha", "dim", "estimate", "phi", "md", "err", "enskog"],
+                           csv))
     return files
