@@ -36,12 +36,11 @@ import numpy as np
 
 from .. import config
 from .._results import ResultMixin
-from .._validation import check_alpha, check_delta, check_dim, check_positive
+from .._validation import check_positive
 from .._version import __version__
 from ..stats import MeanErr, block_average
 from . import observables as obs
-from .initial import _check_n, _check_phi
-from .runs import _collision_time, _drive, _Runner, _start_engine, _state_point, enskog_mean_free_path
+from .runs import _check_state, _collision_time, _drive, _Runner, _start_engine, _state_point, enskog_mean_free_path
 
 
 # ------------------------------------------------------------------------------ Helfand analysis
@@ -285,14 +284,7 @@ def run_dense(alpha, phi, n, dim=2, delta=None, *, seed=0, mass=1.0, sigma=1.0, 
     checkpoint, checkpoint_every, resume
         As :func:`deltagas.md.run_steady` (bit-identical resumption).
     """
-    alpha = check_alpha(alpha)
-    phi = _check_phi(phi)
-    n = _check_n(n)
-    dim = check_dim(dim)
-    mass = check_positive(mass, "mass")
-    sigma = check_positive(sigma, "sigma")
-    if delta is not None:
-        delta = check_delta(delta)
+    alpha, phi, n, dim, mass, sigma, delta = _check_state(alpha, phi, n, dim, mass, sigma, delta)
     delta, t0, _ = _state_point(alpha, delta, dim, mass)
     equilibration = float(config.MD_DENSE_EQUIL if equilibration is None else equilibration)
     duration = check_positive(config.MD_DENSE_DURATION if duration is None else duration, "duration")

@@ -41,13 +41,14 @@ import numpy as np
 
 from .. import config
 from .._results import ResultMixin
-from .._validation import check_alpha, check_delta, check_dim, check_positive
+from .._validation import check_positive
 from .._version import __version__
 from ..stats import MeanErr
 from . import observables as obs
 from .engine import EventDrivenMD
-from .initial import _check_n, _check_phi, box_side, particle_volume
-from .runs import _collision_time, _drive, _Runner, _start_engine, _state_point, decay_fit, enskog_mean_free_path
+from .initial import box_side, particle_volume
+from .runs import (_check_modes, _check_state, _collision_time, _drive, _Runner, _start_engine, _state_point,
+                   decay_fit, enskog_mean_free_path)
 
 
 @dataclass
@@ -225,21 +226,11 @@ def run_shear_response(alpha, phi, n, dim=2, delta=None, *, seed=0, mass=1.0, si
     checkpoint, checkpoint_every, resume
         As :func:`deltagas.md.run_steady` (a checkpoint after whole replica pairs; bit-identical resumption).
     """
-    alpha = check_alpha(alpha)
-    phi = _check_phi(phi)
-    n = _check_n(n)
-    dim = check_dim(dim)
-    mass = check_positive(mass, "mass")
-    sigma = check_positive(sigma, "sigma")
-    if delta is not None:
-        delta = check_delta(delta)
+    alpha, phi, n, dim, mass, sigma, delta = _check_state(alpha, phi, n, dim, mass, sigma, delta)
     amplitude = float(config.MD_RESPONSE_AMPLITUDE if amplitude is None else amplitude)
     if not 0.0 < amplitude <= 0.5:
         raise ValueError(f"amplitude must be in (0, 0.5] (thermal speeds), got {amplitude!r}")
-    modes = tuple(int(m) for m in (config.MD_RESPONSE_MODES if modes is None else modes))
-    obs.transverse_modes(dim, modes)
-    if len(set(modes)) != len(modes):
-        raise ValueError(f"modes must be distinct, got {modes}")
+    modes = _check_modes(dim, config.MD_RESPONSE_MODES if modes is None else modes)
     replicas = int(config.MD_RESPONSE_REPLICAS if replicas is None else replicas)
     blocks = int(config.MD_RESPONSE_BLOCKS if blocks is None else blocks)
     if blocks < 2 or replicas < 2 * blocks:

@@ -63,6 +63,21 @@ def _collision_time(phi, dim, t0, mass, sigma):
     return 1.0 / float(obs.chi_eos(phi, dim) * obs.boltzmann_collision_frequency(n, t0, mass, sigma, dim))
 
 
+def _check_state(alpha, phi, n, dim, mass, sigma, delta):
+    """The checked state parameters of a run (ValueError naming a bad one); ``delta`` may be None."""
+    return (check_alpha(alpha), _check_phi(phi), _check_n(n), check_dim(dim), check_positive(mass, "mass"),
+            check_positive(sigma, "sigma"), None if delta is None else check_delta(delta))
+
+
+def _check_modes(dim, modes):
+    """Distinct positive mode numbers m (k = 2 pi m / L) as a tuple; ValueError naming ``modes``."""
+    modes = tuple(int(m) for m in modes)
+    obs.transverse_modes(dim, modes)
+    if len(set(modes)) != len(modes):
+        raise ValueError(f"modes must be distinct, got {modes}")
+    return modes
+
+
 def enskog_mean_free_path(density, sigma, dim, chi) -> float:
     """Enskog mean free path <v> / nu_E = 2^(1/2) Gamma((d+1)/2) / (2 pi^((d-1)/2) n sigma^(d-1) chi), the
     length unit of k l in the viscosity runs (``chi``: contact value of the pair correlation)."""
@@ -302,14 +317,7 @@ def run_steady(alpha, phi, n, dim=2, delta=None, *, seed=0, mass=1.0, sigma=1.0,
         They see the engine after every step (trajectory, structure, velocity distribution) and keep their
         state in the checkpoint; they do not change the run.
     """
-    alpha = check_alpha(alpha)
-    phi = _check_phi(phi)
-    n = _check_n(n)
-    dim = check_dim(dim)
-    mass = check_positive(mass, "mass")
-    sigma = check_positive(sigma, "sigma")
-    if delta is not None:
-        delta = check_delta(delta)
+    alpha, phi, n, dim, mass, sigma, delta = _check_state(alpha, phi, n, dim, mass, sigma, delta)
     delta, t0, theory = _state_point(alpha, delta, dim, mass, theory)
     equilibration = float(config.MD_EQUIL_COLLISIONS if equilibration is None else equilibration)
     samples = int(config.MD_SAMPLES if samples is None else samples)
@@ -513,18 +521,8 @@ def run_viscosity(alpha, phi, n, dim=2, delta=None, *, modes=None, seed=0, mass=
     and the time where the whole-run C/C(0) falls to ``config.MD_VISC_FIT_LEVEL``; the error bars are the
     scatter of the same fit over ``blocks`` blocks of the run.  ``observers``: as in :func:`run_steady`.
     """
-    alpha = check_alpha(alpha)
-    phi = _check_phi(phi)
-    n = _check_n(n)
-    dim = check_dim(dim)
-    mass = check_positive(mass, "mass")
-    sigma = check_positive(sigma, "sigma")
-    if delta is not None:
-        delta = check_delta(delta)
-    modes = tuple(int(m) for m in (config.MD_VISC_MODES if modes is None else modes))
-    obs.transverse_modes(dim, modes)
-    if len(set(modes)) != len(modes):
-        raise ValueError(f"modes must be distinct, got {modes}")
+    alpha, phi, n, dim, mass, sigma, delta = _check_state(alpha, phi, n, dim, mass, sigma, delta)
+    modes = _check_modes(dim, config.MD_VISC_MODES if modes is None else modes)
     delta, t0, theory = _state_point(alpha, delta, dim, mass, theory)
     equilibration = float(config.MD_EQUIL_COLLISIONS if equilibration is None else equilibration)
     decays = float(config.MD_VISC_DECAYS if decays is None else decays)
