@@ -38,7 +38,7 @@ POINTS = (
        ("fs", "eh_d2_a0.9_phi0.2_n4000", "dense",
         dict(alpha=0.9, phi=0.2, n=4000, dim=2, duration=20000.0, seed=15))]
     # the shear viscosity as a response (imposed waves, run_shear_response) beside the EH and current points
-    + [("sr", f"sr_d2_a{a:g}_phi{p:g}", "response", dict(alpha=a, phi=p, n=1000, dim=2, replicas=500, seed=21 + i))
+    + [("sr", f"sr_d2_a{a:g}_phi{p:g}", "response", dict(alpha=a, phi=p, n=1000, dim=2, replicas=360, seed=21 + i))
        for i, (a, p) in enumerate(((1.0, 0.2), (0.8, 0.2), (0.9, 0.3), (0.8, 0.1), (0.9, 0.2)))]
 )
 POINTS = sorted(POINTS, key=lambda p: (_ORDER.index((p[0], p[3]["alpha"])) if (p[0], p[3]["alpha"]) in _ORDER
