@@ -151,9 +151,11 @@ class MDDenseResult(ResultMixin):
     @property
     def eta_hydro_bar(self) -> MeanErr | None:
         """The Einstein-Helfand viscosity with the transverse-momentum temperature of the smallest k instead of
-        the granular T: eta_EH T / T_perp(k_1).  For the hydrodynamic transverse mode, stationarity gives
-        m <|j(k)|^2>/N = int <J J> dt / (V eta) at small k, so this is the viscosity that damps shear waves
-        (the current's), also where the steady state has long-range velocity correlations (T_perp != T)."""
+        the granular T: eta_EH T / T_perp(k_1).  For a transverse mode driven by white stress noise,
+        stationarity gives m <|j(k)|^2>/N = int <J J> dt / (V eta) at small k, which would make this the
+        viscosity that damps shear waves where T_perp != T.  In the driven steady state that argument fails:
+        the decay of imposed waves (:func:`deltagas.md.run_shear_response`) lies 2-10 % below it at alpha < 1
+        (docs/enskog.md, Dense results); kept as the fluctuating-hydrodynamics estimate it is."""
         if not self.eta_tc_k:
             return None
         tp, dtp = self.eta_tc_k[0]["t_perp"], self.eta_tc_k[0]["t_perp_err"]
