@@ -36,12 +36,11 @@ import numpy as np
 
 from .. import config
 from .._results import ResultMixin
-from .._validation import check_alpha, check_delta, check_dim, check_positive
+from .._validation import check_positive
 from .._version import __version__
 from ..stats import MeanErr, block_average
 from . import observables as obs
-from .initial import _check_n, _check_phi
-from .runs import _collision_time, _drive, _Runner, _start_engine, _state_point
+from .runs import _check_state, _collision_time, _drive, _Runner, _start_engine, _state_point, enskog_mean_free_path
 
 
 # ------------------------------------------------------------------------------ Helfand analysis
@@ -152,9 +151,11 @@ class MDDenseResult(ResultMixin):
     @property
     def eta_hydro_bar(self) -> MeanErr | None:
         """The Einstein-Helfand viscosity with the transverse-momentum temperature of the smallest k instead of
-        the granular T: eta_EH T / T_perp(k_1).  For the hydrodynamic transverse mode, stationarity gives
-        m <|j(k)|^2>/N = int <J J> dt / (V eta) at small k, so this is the viscosity that damps shear waves
-        (the current's), also where the steady state has long-range velocity correlations (T_perp != T)."""
+        the granular T: eta_EH T / T_perp(k_1).  For a transverse mode driven by white stress noise,
+        stationarity gives m <|j(k)|^2>/N = int <J J> dt / (V eta) at small k, which would make this the
+        viscosity that damps shear waves where T_perp != T.  In the driven steady state that argument fails:
+        the decay of imposed waves (:func:`deltagas.md.run_shear_response`) lies 2-10 % below it at alpha < 1
+        (docs/enskog.md, Dense results); kept as the fluctuating-hydrodynamics estimate it is."""
         if not self.eta_tc_k:
             return None
         tp, dtp = self.eta_tc_k[0]["t_perp"], self.eta_tc_k[0]["t_perp_err"]
@@ -193,9 +194,10 @@ class MDDenseResult(ResultMixin):
         return "\n".join(lines)
 
 
-def theory_values(alpha, phi, dim, chi=None) -> dict:
+def theory_values(alpha, phi, dim, chi=None, delta=None, mass=1.0) -> dict:
     """The Enskog (at ``phi``) and dilute steady states as dicts (delta_star, a2, z, eta, kappa, mu, zeta1,
-    eta_bulk, T for the model's Delta with dilute T_st = 1)."""
+    eta_bulk, and T: the steady temperature T_st = (m/2) (Delta/Delta*_st)^2 for the model's ``delta``, or 1
+    (the dilute T_st of the default Delta) when ``delta`` is None or alpha = 1)."""
     from ..theory import Enskog, FirstSonine
 
     out = {}
@@ -203,7 +205,8 @@ def theory_values(alpha, phi, dim, chi=None) -> dict:
         st = th.steady_state(alpha, dim, "normal")
         out[key] = {k: float(getattr(st, k)) for k in ("delta_star", "a2", "z", "eta", "kappa", "mu", "zeta1",
                                                         "eta_bulk")}
-        out[key]["T"] = 1.0
+        ds = out[key]["delta_star"]
+        out[key]["T"] = 0.5 * mass * (delta / ds) ** 2 if delta is not None and ds > 0 else 1.0
         out[key]["theory"] = th.describe()
     return out
 
@@ -283,14 +286,7 @@ def run_dense(alpha, phi, n, dim=2, delta=None, *, seed=0, mass=1.0, sigma=1.0, 
     checkpoint, checkpoint_every, resume
         As :func:`deltagas.md.run_steady` (bit-identical resumption).
     """
-    alpha = check_alpha(alpha)
-    phi = _check_phi(phi)
-    n = _check_n(n)
-    dim = check_dim(dim)
-    mass = check_positive(mass, "mass")
-    sigma = check_positive(sigma, "sigma")
-    if delta is not None:
-        delta = check_delta(delta)
+    alpha, phi, n, dim, mass, sigma, delta = _check_state(alpha, phi, n, dim, mass, sigma, delta)
     delta, t0, _ = _state_point(alpha, delta, dim, mass)
     equilibration = float(config.MD_DENSE_EQUIL if equilibration is None else equilibration)
     duration = check_positive(config.MD_DENSE_DURATION if duration is None else duration, "duration")
@@ -363,12 +359,9 @@ def _dense_result(runner, alpha, delta, phi, n, dim, seed, mass, sigma, chi, tau
         eb = _estimate(tr[:, None], dt, win, blocks, 1.0 / (2.0 * V * T))
         eta_bulk_bar = MeanErr(eb.mean / e0, eb.err / e0, blocks)
     chi_p = chi_from_pressure(Z, phi, dim, alpha, delta * np.sqrt(mass / (2.0 * r["T"])), r["a2"])
-    th = theory_values(alpha, phi, dim, chi)
-    for key in th:
-        th[key]["T"] = 0.5 * mass * (delta / th[key]["delta_star"]) ** 2 if th[key]["delta_star"] > 0 else 1.0
+    th = theory_values(alpha, phi, dim, chi, delta, mass)
     chi_e = float(obs.chi_eos(phi, dim)) if chi is None else float(chi)
-    lam = (math.sqrt(2) * math.gamma((dim + 1) / 2)
-           / (2 * math.pi ** ((dim - 1) / 2) * dens * sigma ** (dim - 1) * chi_e))
+    lam = enskog_mean_free_path(dens, sigma, dim, chi_e)
     eta_tc = None
     tc_k, t_perp = [], []
     if runner.modes:
@@ -445,4 +438,45 @@ def dense_figures(rows, out_dir, formats=("png", "pdf")) -> list:
         fig.tight_layout()
         files += save_figure(fig, out / f"dense_{q}", formats)
         files.append(write_csv(out / f"dense_{q}.csv", ["alpha", "dim", "phi", "md", "err", "enskog", "dilute"], csv))
+    files += _viscosity_methods_figure(rows, out, formats, plt)
+    return files
+
+
+#: the shear-viscosity estimates of the method figure: quantity of the rows -> (marker, label)
+_ETA_METHODS = {"eta_bar": ("o", "Einstein-Helfand (T)"), "eta_bar (current)": ("s", "transverse current"),
+                "eta_bar (EH T/T_perp)": ("^", r"EH $T/T_\perp(k_1)$"),
+                "eta_bar (response)": ("D", "response (imposed waves)")}
+
+
+def _viscosity_methods_figure(rows, out, formats, plt):
+    """eta_bar / eta_bar_Enskog against phi, one panel per (alpha, d), for every viscosity estimate in
+    ``rows`` (:data:`_ETA_METHODS`); nothing when the rows hold only one estimate."""
+    from ..io import save_figure, write_csv
+
+    sel = [r for r in rows if r["quantity"] in _ETA_METHODS]
+    if len({r["quantity"] for r in sel}) < 2:
+        return []
+    states = sorted({(r["alpha"], r["dim"]) for r in sel})
+    fig, axes = plt.subplots(1, len(states), figsize=(3.2 * len(states), 3.4), sharey=True, squeeze=False)
+    csv = []
+    for ax, (alpha, dim) in zip(axes[0], states):
+        for j, (q, (marker, label)) in enumerate(_ETA_METHODS.items()):
+            pts = sorted((r for r in sel if r["quantity"] == q and r["alpha"] == alpha and r["dim"] == dim),
+                         key=lambda r: r["phi"])
+            if not pts:
+                continue
+            x = np.array([r["phi"] for r in pts]) + 0.004 * (j - 1.5)  # side by side
+            ax.errorbar(x, [r["measured"] / r["enskog"] for r in pts], [r["err"] / r["enskog"] for r in pts],
+                        fmt=marker, ms=4, capsize=2, color=f"C{j}", label=label)
+            csv += [[alpha, dim, q, r["phi"], r["measured"], r["err"], r["enskog"]] for r in pts]
+        ax.axhline(1.0, color="k", lw=0.8)
+        ax.axhspan(0.95, 1.05, color="0.9", zorder=0)
+        ax.set_title(f"α = {alpha:g}, d = {dim}", fontsize=9)
+        ax.set_xlabel(r"packing fraction $\phi$")
+    axes[0][0].set_ylabel(r"$\bar\eta_{MD} / \bar\eta_{Enskog}$")
+    axes[0][-1].legend(fontsize=6)
+    fig.tight_layout()
+    files = save_figure(fig, out / "dense_eta_methods", formats)
+    files.append(write_csv(out / "dense_eta_methods.csv", ["alpha", "dim", "estimate", "phi", "md", "err", "enskog"],
+                           csv))
     return files
