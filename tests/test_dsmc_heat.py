@@ -111,6 +111,29 @@ def test_heat_jobs_hold_the_windows_and_the_kernel():
         C.heat_point(0.8, 2, 0.3, replicas=4, kicks=1, t_flux=-1.0)
 
 
+def test_repeated_heat_realisations_keep_the_first_one_and_draw_new_seeds():
+    """A repeated realisation of a heat design adds jobs with new seeds and the same parameters; the first
+    realisation's ids are those of the plain design (its stored records stay valid); the gap runs are shared."""
+    from deltagas.campaigns.validate import heat_jobs
+
+    pts = ((0.2, 0.25, 0.1), (0.3, 0.25, 0.1), (0.2, 0.25, 0.2, 0.5))
+    spec = {"points": {(0.8, 2): pts, (0.9, 2): pts}, "replicas": 8, "kicks": 2, "seed": 1,
+            "gap": {"n": 2500, "replicas": 4, "kicks": 1}}
+    heat, gap = heat_jobs(spec)
+    heat3, gap3 = heat_jobs({**spec, "realisations": {(0.8, 2): 3}})
+    assert [j.id for j in gap3] == [j.id for j in gap]
+    assert len(heat3) == len(heat) + 2 * len(pts)
+    ids = {j.id for j in heat}
+    assert ids <= {j.id for j in heat3}
+    extra = [j for j in heat3 if j.id not in ids]
+    assert all(j.parameters["alpha"] == 0.8 for j in extra)
+    seeds = [j.seed for j in heat3 if j.parameters["alpha"] == 0.8]
+    assert len(set(seeds)) == len(seeds) == 3 * len(pts)
+    assert {j.seed for j in heat3}.isdisjoint({j.seed for j in gap3})
+    with pytest.raises(ValueError, match="realisations"):
+        heat_jobs({**spec, "realisations": {(0.8, 2): 0}})
+
+
 def test_heat_records_of_an_older_layout_are_refused_and_current_ones_are_read():
     """A record of the current layout reads back to the same run; one without the layout (method (b)
     without the transient, written before it) is refused with a message that says why and what to do;

@@ -79,7 +79,8 @@ CAMPAIGNS: dict[str, dict] = {
         "distribution": {"alpha": 0.8, "dims": (2, 3), "n": 200_000, "replicas": 2, "seed": 31},
         "viscosity_d3": {"points": {0.8: ((0.2, 0.25, 0.1), (0.3, 0.25, 0.1))}, "replicas": 256, "seed": 23},
         "heat": {"points": {(a, 2): HEAT_STAR for a in (0.7, 0.8, 0.9, 1.0)} | {(0.8, 3): HEAT_STAR},
-                 "replicas": 64, "kicks": 12, "gap": {"n": 10_000, "replicas": 32, "kicks": 8}, "seed": 31},
+                 "replicas": 64, "kicks": 12, "gap": {"n": 10_000, "replicas": 32, "kicks": 8}, "seed": 31,
+                 "realisations": {(0.8, 2): 2}},
         # dense states (docs/enskog.md): (d, alphas, duration in collision times), N particles
         "md_dense": {"states": ((2, (0.8, 0.9, 1.0), 60000.0), (3, (0.9,), 30000.0)),
                      "phis": (0.05, 0.1, 0.2, 0.3, 0.4), "n": 1000, "seeds": (11,)},
@@ -134,10 +135,17 @@ def campaign_jobs(name: str = "quick") -> dict[str, list[Job]]:
     return out
 
 
+#: Seed offset of a repeated realisation of a heat design (``realisations`` in a heat specification):
+#: realisation r of design point i gets seed + 7919 i + r * HEAT_REALISATION_SEED.
+HEAT_REALISATION_SEED = 10_000_019
+
+
 def heat_jobs(spec) -> tuple[list[Job], list[Job]]:
     """The dsmc.heat and dsmc.gap jobs of a heat specification (see :data:`CAMPAIGNS`), seeded as in
     :func:`deltagas.dsmc.heat`: design point i gets seed + 7919 i, the gap at the j-th smallest dt
-    seed + 1000003 + j."""
+    seed + 1000003 + j.  ``spec["realisations"]`` ((alpha, d) -> count, default 1) repeats a design with
+    independent seeds (:data:`HEAT_REALISATION_SEED`); the repeats share the gap runs, and the analysis
+    extrapolates every design point of an (alpha, d) together, which pools the realisations."""
     from .. import config
     from ..dsmc.slab import KERNEL_VERSION
 
@@ -150,14 +158,19 @@ def heat_jobs(spec) -> tuple[list[Job], list[Job]]:
     gap_window = {"t_skip": float(spec["gap"].get("t_skip", config.DSMC_GAP_SKIP)), "decays": float(spec["gap"].get("decays", config.DSMC_GAP_DECAYS)),
                   "kernel": KERNEL_VERSION}
     heat, gap = [], []
+    realisations = spec.get("realisations", {})
     for (alpha, dim), pts in spec["points"].items():
         delta = 0.0 if alpha == 1.0 else 1.0
-        for i, pt in enumerate(pts):
-            k, dx, dt = pt[:3]
-            kicks = max(1, int(round(spec["kicks"] * (pt[3] if len(pt) > 3 else 1.0))))
-            heat.append(Job.make("dsmc.heat", {"alpha": alpha, "dim": dim, "k_l": k, "cell": dx, "dt": dt,
-                                               "delta": delta, "replicas": spec["replicas"], "kicks": kicks,
-                                               **window}, spec["seed"] + 7919 * i))
+        n_real = int(realisations.get((alpha, dim), 1))
+        if n_real < 1:
+            raise ValueError(f"realisations of {(alpha, dim)} must be >= 1, got {n_real}")
+        for r in range(n_real):  # realisation r repeats the design with independent seeds; r = 0 is the plain one
+            for i, pt in enumerate(pts):
+                k, dx, dt = pt[:3]
+                kicks = max(1, int(round(spec["kicks"] * (pt[3] if len(pt) > 3 else 1.0))))
+                heat.append(Job.make("dsmc.heat", {"alpha": alpha, "dim": dim, "k_l": k, "cell": dx, "dt": dt,
+                                                   "delta": delta, "replicas": spec["replicas"], "kicks": kicks,
+                                                   **window}, spec["seed"] + 7919 * i + HEAT_REALISATION_SEED * r))
         if alpha < 1.0:
             for j, dt in enumerate(sorted({pt[2] for pt in pts})):
                 gap.append(Job.make("dsmc.gap", {"alpha": alpha, "dim": dim, "dt": dt, "delta": delta,
