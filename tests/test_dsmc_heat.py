@@ -299,3 +299,54 @@ def test_window_scan_refits_a_stored_run_from_its_own_window_to_the_same_values(
     assert f["kappa_bar_modes"] == pytest.approx(modes_full, abs=0.3 * r.kappa_bar_modes.err)
     later = scan.refit(rec, r.fit_window[0] + 3.0, r.z_T.mean)
     assert later["kappa_bar_flux"] != pytest.approx(f["kappa_bar_flux"], rel=1e-6)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_kinetic_model_fields_show_the_k_curvature_of_the_linear_extrapolation(dim):
+    """Fields of the linear two-rate BGK model (deltagas.dsmc.kinetic_model; mu_bar = 0 and kappa_bar known exactly)
+    through the package's estimators.  The model's heat mode carries kappa_bar_st = (d+2)/(4 c_kappa (nu_kappa - z_T));
+    near k = 0 both methods return it and mu_bar = 0; on the star's k arm (k l = 0.15, 0.2, 0.3) the linear (k l)^2
+    extrapolation of method (b) is biased low by > 0.5 % in kappa_bar, and in d = 2 (only) by < -0.005 in mu_bar --
+    the curvature of kappa_bar(k), mu_bar(k) beyond (k l)^2; k l = 0.1 added with the quartic cuts both biases."""
+    from deltagas import steady_state
+    from deltagas.dsmc.kinetic_model import model_coefficients, model_operator, model_waves
+    from deltagas.dsmc.observables import mean_free_path
+    from deltagas.dsmc.inhomogeneous import fit_design
+    from deltagas.theory import conductivity_unit
+
+    alpha = 0.8  # a gapped heat mode: the windows stay short at small k
+    st = steady_state(alpha, dim, theory="second-sonine")
+    z_T = reference_state(alpha, dim).z_T
+    exact = model_coefficients(dim, st.nu_kappa, st.nu_eta, z_T)
+    ell = mean_free_path(1.0, 1.0, dim)
+    # the derivation's check: the gap mode's flux ratio at small k
+    k = 0.002
+    M, mom, _ = model_operator(k, dim, st.nu_kappa, st.nu_eta, z_T)
+    lam, V = np.linalg.eig(M)
+    v = V[:, np.argmin(abs(lam + z_T))]
+    assert lam[np.argmin(abs(lam + z_T))].real == pytest.approx(-z_T, abs=1e-5)
+    ratio = (mom["q"] @ v) / (-1j * k * conductivity_unit(dim) * (mom["theta"] @ v))
+    assert ratio.real == pytest.approx(exact["kappa_bar"], rel=1e-3)
+
+    def at(kl):
+        kk = kl / ell
+        t = np.arange(1.0, math.floor(C.heat_window(alpha, dim, kk, 10.0, 2.5)[1] + 1e-9) + 1.0)
+        return C.estimate_averaged(alpha, dim, kk, t, model_waves(kk, dim, t, st.nu_kappa, st.nu_eta, z_T), z_T=z_T)
+
+    est = {kl: at(kl) for kl in (0.03, 0.1, 0.15, 0.2, 0.3)}
+    for m in ("modes", "flux"):
+        assert est[0.03][f"kappa_bar_{m}"] == pytest.approx(exact["kappa_bar"], rel=5e-3)
+        assert abs(est[0.03][f"mu_bar_{m}"]) < 2e-3
+
+    def bias(name, kls, quartic=False):
+        pts = [(kl, 0.25, 0.25, 0.1, MeanErr(est[kl][name], 0.01, 64)) for kl in kls]
+        return fit_design(pts, quartic)[0].mean - exact[name.split("_flux")[0]]
+
+    star, extended = (0.15, 0.2, 0.3), (0.1, 0.15, 0.2, 0.3)
+    assert bias("kappa_bar_flux", star) < -0.005 * exact["kappa_bar"]
+    assert abs(bias("kappa_bar_flux", extended, quartic=True)) < abs(bias("kappa_bar_flux", star)) / 3
+    if dim == 2:
+        assert bias("mu_bar_flux", star) < -0.005
+        assert abs(bias("mu_bar_flux", extended, quartic=True)) < abs(bias("mu_bar_flux", star)) / 3
+    else:
+        assert abs(bias("mu_bar_flux", star)) < 0.003

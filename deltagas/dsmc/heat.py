@@ -444,6 +444,67 @@ def regress_transient(ys, regs, ts, rate=None, bounds=TRANSIENT_RATES):
     return _regress(Y, design(rate))[:len(X)], rate
 
 
+def fit_averaged(series, t, tw, k_red, ref, windows, scale, guess):
+    """Methods (a) and (b) on replica- and wave-averaged series (what :func:`heat_point` does on the full
+    sample and on every leave-one-out sample).
+
+    ``series``: per wave kind (:data:`HEAT_WAVES`) the complex amplitudes "n", "u", "T" and the heat flux "q"
+    (kinetic + transfer) on the times ``t`` (mean free times after a wave); ``tw``: the reduced times of the
+    mode window from its start; ``windows``: the boolean masks of t for method (a), for method (b) (with the
+    transient) and for the plain regression; ``scale``, ``guess``: as for :func:`fit_modes`.  Returns
+    (L parameters, mode-fit rms, (kappa_bar, mu_bar, beta_u) with the transient, its rate in 1/tau, the plain
+    (kappa_bar, mu_bar, beta_u), NaN where its window has < 4 samples)."""
+    from ..theory import conductivity_unit
+
+    win, fwin, pwin = windows
+    d = ref.dim
+    ck = -1j * k_red * conductivity_unit(d)  # q/(n T v0) = -i k c_kappa (kappa_bar dT/T + ...)  (2.27), (2.33)
+    data = [np.stack([series[w]["n"][win], series[w]["u"][win], series[w]["T"][win]], axis=1) for w in HEAT_WAVES]
+    p, rms = fit_modes(ref, k_red, tw, data, scale, guess)
+    regs = lambda w, m: [series[w]["T"][m], series[w]["n"][m], 1j * k_red * series[w]["u"][m]]  # noqa: E731
+    fl, rate = regress_transient([series[w]["q"][fwin] / ck for w in HEAT_WAVES], [regs(w, fwin) for w in HEAT_WAVES],
+                                 [t[fwin]] * len(HEAT_WAVES))
+    if np.count_nonzero(pwin) >= 4:
+        cat = lambda q: np.concatenate([series[w][q][pwin] for w in HEAT_WAVES])  # noqa: E731
+        plain = _regress(cat("q") / ck, [cat("T"), cat("n"), 1j * k_red * cat("u")])
+    else:
+        plain = np.full(3, math.nan)
+    return p, rms, fl, rate, plain
+
+
+def estimate_averaged(alpha, dim, k_red, t, series, z_T=0.0, t_skip=None, decays=None, t_flux=None, t_plain=None,
+                      temperature_ratio=1.0) -> dict:
+    """kappa_bar and mu_bar of method (a) and (b) (and the plain regression) from averaged series without noise
+    estimates (e.g. synthetic fields, :mod:`deltagas.dsmc.kinetic_model`), with the windows of
+    :func:`heat_point` (defaults from config) and the mode fit's noise scale taken from the series themselves.
+    ``temperature_ratio``: T/T_ref of the series (it sets the reduced times).  Returns a dict of floats:
+    kappa_bar_modes, mu_bar_modes, kappa_bar_flux, mu_bar_flux, burnett_u, transient_rate (1/tau),
+    kappa_bar_flux_plain, mu_bar_flux_plain."""
+    from ..theory import conductivity_unit
+
+    d = check_dim(dim)
+    t = np.asarray(t, float)
+    t_skip = float(config.DSMC_HEAT_SKIP if t_skip is None else t_skip)
+    decays = float(config.DSMC_HEAT_DECAYS if decays is None else decays)
+    t_flux = float(config.DSMC_HEAT_FLUX_SKIP if t_flux is None else t_flux)
+    t_plain = float(config.DSMC_HEAT_PLAIN_SKIP if t_plain is None else t_plain)
+    t_lo, t_hi = heat_window(alpha, d, k_red, t_skip, decays)
+    sel = lambda a: (t >= a - 1e-9) & (t <= t_hi + 1e-9)  # noqa: E731
+    win = sel(t_lo)
+    t_red = t / frequency_constant(d) * math.sqrt(temperature_ratio)
+    tw = t_red[win] - t_red[win][0]
+    ref = _reference(alpha, d)
+    scale = np.array([np.std(np.concatenate([series[w][q][win] for w in HEAT_WAVES]).view(float))
+                      for q in ("n", "u", "T")]) + 1e-300
+    guess = [-(ref.D * k_red**2 + z_T), -ref.M * k_red**2, -ref.nu_l * k_red**2, ref.b]
+    p, _, fl, rate, plain = fit_averaged(series, t, tw, k_red, ref, (win, sel(t_flux), sel(t_plain)), scale, guess)
+    unit = 2.0 / d * conductivity_unit(d) * k_red**2
+    return {"kappa_bar_modes": float(-(p[0] + z_T) / unit), "mu_bar_modes": float(-p[1] / unit),
+            "kappa_bar_flux": float(fl[0]), "mu_bar_flux": float(fl[1]), "burnett_u": float(fl[2]),
+            "transient_rate": float(rate), "kappa_bar_flux_plain": float(plain[0]),
+            "mu_bar_flux_plain": float(plain[1])}
+
+
 def _combine(a_full, a_loo, b_full, b_loo, extra_var_a=0.0):
     """The minimum-variance combination w a + (1 - w) b (0 <= w <= 1) of two estimates from the same replicas,
     with their jackknife covariance (``extra_var_a``: an independent variance of a, e.g. from the gap)."""
@@ -583,31 +644,24 @@ def heat_point(alpha, dim=2, k_l=0.2, cell=None, dt=None, *, delta=None, per_cel
         full_avg = {w: {q: F[w][q][sel].mean(axis=(0, 1))
                         for q in ("n", "u", "T", "q_kin", "q_col", "source", "a2")} for w in HEAT_WAVES}
         avg = {w: {q: v[win] for q, v in a.items()} for w, a in full_avg.items()}
-        # (a) the modes
-        data = [np.stack([avg[w]["n"], avg[w]["u"], avg[w]["T"]], axis=1) for w in HEAT_WAVES]
-        p, rms = fit_modes(ref, k_red, tw, data, scale, guess)
-        lam = np.linalg.eigvals(_model_matrix(ref, k_red, *p))
-        order = np.argsort(np.abs(lam.imag))
-        heat, snd = lam[order[0]], lam[order[-1]]
-        # (b) regressions of the ensemble averages (per replica the flux noise is correlated with the
-        # temperature fluctuation it has just caused, a bias that would not shrink with more replicas)
+        for a in full_avg.values():
+            a["q"] = a["q_kin"] + a["q_col"]
+        # (a) the modes, (b) with the transient and the plain regression: the regressions are on the ensemble
+        # averages (per replica the flux noise is correlated with the temperature fluctuation it has just caused,
+        # a bias that would not shrink with more replicas)
+        p, rms, fl, lam, plain = fit_averaged(full_avg, t, tw, k_red, ref, (win, fwin, pwin), scale, guess)
+        eig = np.linalg.eigvals(_model_matrix(ref, k_red, *p))
+        order = np.argsort(np.abs(eig.imag))
+        heat, snd = eig[order[0]], eig[order[-1]]
         cat = lambda q: np.concatenate([avg[w][q] for w in HEAT_WAVES])  # noqa: E731
         regs = [cat("T"), cat("n"), 1j * k_red * cat("u")]
-        # method (b): from t_flux, with the kinetic transient (one rate for both waves, fitted)
         fa = {w: {q: v[fwin] for q, v in a.items()} for w, a in full_avg.items()}
         fregs = {w: [fa[w]["T"], fa[w]["n"], 1j * k_red * fa[w]["u"]] for w in HEAT_WAVES}
-        fy = {w: (fa[w]["q_kin"] + fa[w]["q_col"]) / ck for w in HEAT_WAVES}
+        fy = {w: fa[w]["q"] / ck for w in HEAT_WAVES}
         tf = [t[fwin]] * len(HEAT_WAVES)
-        fl, lam = regress_transient([fy[w] for w in HEAT_WAVES], [fregs[w] for w in HEAT_WAVES], tf)
         kin, _ = regress_transient([fa[w]["q_kin"] / ck for w in HEAT_WAVES], [fregs[w] for w in HEAT_WAVES], tf,
                                    rate=lam)
         single = [regress_transient([fy[w]], [fregs[w]], tf[:1], rate=lam)[0][0] for w in HEAT_WAVES]
-        # the plain regression (no transient) from t_plain
-        if np.count_nonzero(pwin) >= 4:
-            pcat = lambda q: np.concatenate([full_avg[w][q][pwin] for w in HEAT_WAVES])  # noqa: E731
-            plain = _regress((pcat("q_kin") + pcat("q_col")) / ck, [pcat("T"), pcat("n"), 1j * k_red * pcat("u")])
-        else:
-            plain = np.full(3, math.nan)
         src = _regress(cat("source") / (-0.5 * d), regs)
         fl4 = _regress((cat("q_kin") + cat("q_col")) / ck, regs + [cat("a2")])
         single4 = [_regress((avg[w]["q_kin"] + avg[w]["q_col"]) / ck,
