@@ -18,6 +18,8 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
+import signal
 import sys
 import time
 from pathlib import Path
@@ -39,10 +41,28 @@ POINTS = (
         dict(alpha=0.9, phi=0.2, n=4000, dim=2, duration=20000.0, seed=15))]
     # the shear viscosity as a response (imposed waves, run_shear_response) beside the EH and current points
     + [("sr", f"sr_d2_a{a:g}_phi{p:g}", "response", dict(alpha=a, phi=p, n=1000, dim=2, replicas=360, seed=21 + i))
-       for i, (a, p) in enumerate(((1.0, 0.2), (0.8, 0.2), (0.9, 0.3), (0.8, 0.1), (0.9, 0.2)))]
+       for i, (a, p) in enumerate(((1.0, 0.2), (0.8, 0.2), (0.9, 0.3), (0.8, 0.1), (0.9, 0.2), (0.8, 0.3)))]
 )
 POINTS = sorted(POINTS, key=lambda p: (_ORDER.index((p[0], p[3]["alpha"])) if (p[0], p[3]["alpha"]) in _ORDER
                                        else len(_ORDER), abs(p[3]["phi"] - 0.2)))
+
+
+_running = False  # in a worker: a point is being run
+
+
+def _interrupt(signum, frame):
+    """SIGTERM in a worker: stop like Ctrl-C (the runner writes the checkpoint, then the worker ends); a
+    second signal during that write is ignored, so the checkpoint is complete."""
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    if not _running:  # an idle worker (the pool ends): nothing to save
+        os._exit(0)
+    raise KeyboardInterrupt
+
+
+def _worker_init():
+    # the pool's owner gets Ctrl-C (or ``timeout -s INT``) and terminates the pool: one SIGTERM per worker
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, _interrupt)
 
 
 def _run_point(args):
@@ -55,8 +75,13 @@ def _run_point(args):
         return tag, "reused", 0.0
     ck = Path(out) / f"{tag}.ckpt.npz"
     fn = {"dense": run_dense, "viscosity": run_viscosity, "response": run_shear_response}[kind]
+    global _running
     t0 = time.perf_counter()
-    res = fn(**kw, checkpoint=ck, checkpoint_every=None, resume=ck.exists())
+    _running = True
+    try:
+        res = fn(**kw, checkpoint=ck, checkpoint_every=None, resume=ck.exists())
+    finally:
+        _running = False
     write_json(done, run_record(f"scripts/md_dense_campaign.py run ({tag})", {"kind": kind, **kw},
                                 result=res.as_dict()))
     ck.unlink(missing_ok=True)
@@ -76,7 +101,7 @@ def run(args):
     if args.tags:  # in the order given
         todo = sorted((t for t in todo if t[1] in args.tags), key=lambda t: args.tags.index(t[1]))
     ctx = mp.get_context("spawn")
-    with ctx.Pool(args.workers) as pool:
+    with ctx.Pool(args.workers, initializer=_worker_init) as pool:
         for tag, status, wall in pool.imap_unordered(_run_point, todo):
             print(f"{tag}: {status} ({wall:.0f} s)", flush=True)
 
