@@ -3,11 +3,12 @@ and the dilute theories.  Resumable: every point writes ``<out>/<tag>.json`` whe
 so the script can be stopped (or killed by ``timeout``) and restarted; finished points are skipped.
 
     python scripts/md_dense_campaign.py run [--out results/dense] [--workers 2] [--only eh2|eh3|tc] [--tags T ...]
-    python scripts/md_dense_campaign.py report [--out results/dense]        # tables (markdown) and figures
+    python scripts/md_dense_campaign.py report [--out results/dense] [--store DIR]  # tables (markdown), figures
     python scripts/md_dense_campaign.py theory                              # the Enskog predictions of the points
 
-Points (see :data:`POINTS`): Einstein-Helfand runs (``run_dense``) for d = 2 at alpha = 0.8, 0.9, 1 and
-phi = 0.05, 0.1, 0.2, 0.3, 0.4, for d = 3 at alpha = 0.9; transverse-current runs (``run_viscosity``) for the
+Points (see :data:`POINTS`): Einstein-Helfand runs (``run_dense``), the md.dense jobs of the full ``deltagas
+validate`` campaign (d = 2 at alpha = 0.8, 0.9, 1 and phi = 0.05, 0.1, 0.2, 0.3, 0.4, d = 3 at alpha = 0.9; with
+``--store`` the records of a validate store stand for them); transverse-current runs (``run_viscosity``) for the
 cross-check of the two viscosity estimates; a larger N for the finite-size check; shear-response runs
 (``run_shear_response``: decay of imposed transverse waves, tags ``sr_...``) that decide which of the two
 fluctuation estimates is the viscosity of the macroscopic response.
@@ -28,13 +29,25 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 PHIS = (0.05, 0.1, 0.2, 0.3, 0.4)
 
+
+def _eh_points():
+    """The Einstein-Helfand points: the md.dense jobs of ``validate``'s full campaign
+    (``deltagas.campaigns.validate.CAMPAIGNS["full"]["md_dense"]``), so that the script and ``validate`` run,
+    and share the records of, one design."""
+    from deltagas.campaigns.validate import CAMPAIGNS, dense_jobs
+
+    spec = CAMPAIGNS["full"]["md_dense"]
+    seeded = len(spec["seeds"]) > 1  # one seed: the tag need not name it
+    return [(f"eh{j.parameters['dim']}",
+             f"eh_d{j.parameters['dim']}_a{j.parameters['alpha']:g}_phi{j.parameters['phi']:g}"
+             + (f"_s{j.seed}" if seeded else ""), "dense", {**j.parameters, "seed": j.seed})
+            for j in dense_jobs(spec)]
+
+
 #: (group, tag, kind, keywords), in the order they run (most informative first on a shared machine)
 _ORDER = (("eh2", 0.9), ("eh2", 1.0), ("eh3", 0.9), ("eh2", 0.8))
 POINTS = (
-    [("eh2", f"eh_d2_a{a:g}_phi{p:g}", "dense", dict(alpha=a, phi=p, n=1000, dim=2, duration=60000.0, seed=11))
-     for a in (0.9, 0.8, 1.0) for p in PHIS]
-    + [("eh3", f"eh_d3_a0.9_phi{p:g}", "dense", dict(alpha=0.9, phi=p, n=1000, dim=3, duration=20000.0, seed=12))
-       for p in PHIS]
+    _eh_points()
     + [("tc", "tc_d2_a0.9_phi0.05", "viscosity",  # k l = 0.13, 0.26, 0.39: the case the dilute campaign left open
         dict(alpha=0.9, phi=0.05, n=4000, dim=2, modes=(1, 2, 3), decays=300.0, blocks=10, seed=13)),
        ("fs", "eh_d2_a0.9_phi0.2_n4000", "dense",
@@ -45,6 +58,44 @@ POINTS = (
 )
 POINTS = sorted(POINTS, key=lambda p: (_ORDER.index((p[0], p[3]["alpha"])) if (p[0], p[3]["alpha"]) in _ORDER
                                        else len(_ORDER), abs(p[3]["phi"] - 0.2)))
+
+
+def _job(kw):
+    """The ``validate`` job (kind md.dense) of a dense point: its record in a validate store is the point's."""
+    from deltagas.campaigns.store import Job
+
+    return Job.make("md.dense", {k: v for k, v in kw.items() if k != "seed"}, kw["seed"])
+
+
+def _off_design(rec, kind, kw):
+    """How the parameters of a record differ from those of its point ('' if they do not)."""
+    from deltagas.io import jsonable
+
+    want, got = jsonable({"kind": kind, **kw}), rec.get("parameters", {})
+    return ", ".join(f"{k} {got.get(k)!r} (design {want.get(k)!r})" for k in sorted(set(want) | set(got))
+                     if got.get(k) != want.get(k))
+
+
+def _store(path):
+    """A validate store, read only (None if no path)."""
+    if path is None:
+        return None
+    from deltagas.campaigns.store import Store
+
+    if not (Path(path) / "records").is_dir():
+        raise SystemExit(f"--store: {path} is not a store (no records/ folder)")
+    return Store(path)
+
+
+def _from_store(store, tag, kind, kw):
+    """The point's record taken from a validate store, in the script's format (None if the store lacks it)."""
+    rec = store.read(_job(kw), quarantine=False) if store is not None and kind == "dense" else None
+    if rec is None:
+        return None
+    from deltagas.io import jsonable
+
+    return {"command": f"deltagas validate (store record {rec['job']['id']})", "parameters": jsonable({"kind": kind, **kw}),
+            "version": rec.get("version"), "time": rec.get("written"), "result": rec["results"]}
 
 
 _running = False  # in a worker: a point is being run
@@ -72,7 +123,9 @@ def _run_point(args):
 
     done = Path(out) / f"{tag}.json"
     if done.exists():
-        return tag, "reused", 0.0
+        off = _off_design(json.loads(done.read_text()), kind, kw)
+        return tag, f"record differs from the design ({off}): kept, not rerun (move it away to rerun)" if off \
+            else "reused", 0.0
     ck = Path(out) / f"{tag}.ckpt.npz"
     fn = {"dense": run_dense, "viscosity": run_viscosity, "response": run_shear_response}[kind]
     global _running
@@ -100,17 +153,36 @@ def run(args):
     todo = [(str(out), tag, kind, kw) for g, tag, kind, kw in POINTS if args.only in (None, g)]
     if args.tags:  # in the order given
         todo = sorted((t for t in todo if t[1] in args.tags), key=lambda t: args.tags.index(t[1]))
+    store = _store(args.store)
+    for t in [t for t in todo if _from_store(store, *t[1:]) is not None]:
+        print(f"{t[1]}: in the store {args.store}", flush=True)
+        todo.remove(t)
+    if not todo:
+        return
     ctx = mp.get_context("spawn")
     with ctx.Pool(args.workers, initializer=_worker_init) as pool:
         for tag, status, wall in pool.imap_unordered(_run_point, todo):
             print(f"{tag}: {status} ({wall:.0f} s)", flush=True)
 
 
-def _load(out):
-    recs = {}
-    for p in sorted(Path(out).glob("*.json")):
-        recs[p.stem] = json.loads(p.read_text())
-    return recs
+def _load(out, store=None):
+    """The records by tag: ``<out>/<tag>.json`` and, with a validate ``store``, the store's records of the EH
+    points (they replace an off-design record of the same tag); and a note for every record that is not its
+    point's design."""
+    recs = {p.stem: json.loads(p.read_text()) for p in sorted(Path(out).glob("*.json"))}
+    notes = []
+    for _, tag, kind, kw in POINTS:
+        rec = _from_store(store, tag, kind, kw)
+        if tag in recs:
+            off = _off_design(recs[tag], kind, kw)
+            if off and rec is not None:
+                notes.append(f"{tag}: the store's record replaces the one in {out} ({off})")
+                recs[tag] = rec
+            elif off:
+                notes.append(f"{tag}: not the design point ({off})")
+        elif rec is not None:
+            recs[tag] = rec
+    return recs, notes
 
 
 def _fmt(m, e):
@@ -138,7 +210,9 @@ def _ratio(a, b):
 def report(args):
     from deltagas.md import MDDenseResult
 
-    recs = _load(args.out)
+    recs, notes = _load(args.out, _store(args.store))
+    for note in notes:
+        print(f"note: {note}\n")
     rows = []
     print("| alpha | phi | d | quantity | MD ± err | Enskog | dilute | MD/Enskog - 1 | sigma vs Enskog | sigma vs dilute "
           "| N, run |")
@@ -253,6 +327,8 @@ def main(argv=None):
     p.add_argument("--only", default=None, choices=("eh2", "eh3", "tc", "fs", "sr"))
     p.add_argument("--tags", nargs="+", default=None, help="run: only these points (tags of POINTS), in this order")
     p.add_argument("--figures", action="store_true", help="report: also write the figures")
+    p.add_argument("--store", default=None, help="a validate store (read only) whose md.dense records are the "
+                   "EH points' (run: not rerun; report: shown)")
     args = p.parse_args(argv)
     {"run": run, "report": report, "theory": theory}[args.what](args)
 

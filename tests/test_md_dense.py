@@ -11,6 +11,23 @@ from deltagas.md.dense import (MDDenseResult, _traceless_components, helfand_slo
                                run_dense)
 
 
+def _script(name):
+    """A module of scripts/ (imported from its file)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(name, Path(__file__).resolve().parents[1] / "scripts" / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def _without_timing(res):
+    d = res.as_dict()
+    for k in ("wall_s", "events_per_s"):
+        d.pop(k)
+    return d
+
+
 def test_mean_square_increment_against_the_obvious_loop():
     rng = np.random.default_rng(1)
     x = np.cumsum(rng.normal(size=(300, 2)), axis=0)
@@ -57,10 +74,7 @@ def test_dense_run_resumes_bit_for_bit_and_records_the_theories(tmp_path):
     ck = tmp_path / "ck.npz"
     assert run_dense(**kw, checkpoint=ck, _stop_after=200) is None
     resumed = run_dense(**kw, checkpoint=ck, resume=True)
-    a, b = full.as_dict(), resumed.as_dict()
-    for k in ("wall_s", "events_per_s"):
-        a.pop(k), b.pop(k)
-    assert a == b
+    assert _without_timing(full) == _without_timing(resumed)
     back = MDDenseResult.from_dict(json.loads(full.to_json()))
     assert back.eta_bar.mean == full.eta_bar.mean
     th = full.theory
@@ -78,14 +92,9 @@ def test_dense_run_resumes_bit_for_bit_and_records_the_theories(tmp_path):
 def test_a_checkpoint_of_the_pre_runner_layout_upgrades_and_resumes_bit_for_bit(tmp_path):
     """scripts/md_checkpoint_upgrade.py: the older MD checkpoints kept step and the event/collision offsets in
     the header's extra, not as state arrays (the layout of the dense campaign's interrupted points)."""
-    import importlib.util
-
     from deltagas.checkpoint import CheckpointError, load_checkpoint, save_checkpoint
 
-    spec = importlib.util.spec_from_file_location(
-        "md_checkpoint_upgrade", Path(__file__).resolve().parents[1] / "scripts" / "md_checkpoint_upgrade.py")
-    upgrade = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(upgrade)
+    upgrade = _script("md_checkpoint_upgrade")
     kw = dict(alpha=0.9, phi=0.2, n=200, dim=2, seed=5, equilibration=20, duration=400, blocks=4,
               eh_window=(2.0, 10.0))
     full = run_dense(**kw)
@@ -103,10 +112,7 @@ def test_a_checkpoint_of_the_pre_runner_layout_upgrades_and_resumes_bit_for_bit(
     with pytest.raises(ValueError, match="already"):
         upgrade.upgrade(ck)
     resumed = run_dense(**kw, checkpoint=ck, resume=True)
-    a, b = full.as_dict(), resumed.as_dict()
-    for k in ("wall_s", "events_per_s"):
-        a.pop(k), b.pop(k)
-    assert a == b
+    assert _without_timing(full) == _without_timing(resumed)
     with pytest.raises(CheckpointError):
         upgrade.upgrade(tmp_path / "missing.npz")
 
@@ -127,3 +133,89 @@ def test_elastic_einstein_helfand_viscosity_is_the_enskog_one_at_moderate_densit
     th = r.theory["enskog"]
     assert r.eta_bar.err / r.eta_bar.mean < 0.04
     assert abs(r.eta_bar.mean / th["eta"] - 1) < 3 * r.eta_bar.err / th["eta"] + 0.05
+
+
+# ------------------------------------------------------------------ scripts/md_dense_campaign.py
+def test_the_campaign_script_runs_the_dense_design_of_validate():
+    """One design: the script's Einstein-Helfand points are the md.dense jobs of the full validate campaign
+    (same job ids), and the d = 2 points keep the parameters of the records already made."""
+    from deltagas.campaigns.validate import campaign_jobs
+
+    camp = _script("md_dense_campaign")
+    eh = [p for p in camp.POINTS if p[2] == "dense" and p[0] in ("eh2", "eh3")]
+    assert sorted(camp._job(kw).id for *_, kw in eh) == sorted(j.id for j in campaign_jobs("full")["md_dense"])
+    tags = [p[1] for p in camp.POINTS]
+    assert len(set(tags)) == len(tags)
+    d2 = [kw for *_, kw in eh if kw["dim"] == 2]
+    assert len(d2) == 15 and all((kw["n"], kw["duration"], kw["seed"]) == (1000, 60000.0, 11) for kw in d2)
+    assert {kw["phi"] for *_, kw in eh if kw["dim"] == 3} == set(camp.PHIS)
+
+
+def test_a_validate_store_record_stands_for_its_point_and_the_store_is_only_read(tmp_path, capsys):
+    from deltagas.campaigns.store import Store
+
+    camp = _script("md_dense_campaign")
+    (g3, t3, k3, kw3), (g2, t2, k2, kw2) = (next(p for p in camp.POINTS if p[1] == t)
+                                            for t in ("eh_d3_a0.9_phi0.2", "eh_d2_a0.9_phi0.1"))
+    out, store = tmp_path / "out", Store(tmp_path / "store")
+    out.mkdir()
+    # an off-design record of the d = 3 point (another run length and seed), a design record of a d = 2 one
+    (out / f"{t3}.json").write_text(json.dumps({"parameters": {"kind": k3, **kw3, "duration": 20000.0, "seed": 12},
+                                                "result": {"run": "old"}}))
+    (out / f"{t2}.json").write_text(json.dumps({"parameters": {"kind": k2, **kw2}, "result": {"run": "mine"}}))
+    store.write(camp._job(kw3), {"run": "validate"}, {"wall_s": 1.0})
+    bad = store.write(camp._job(kw2), {"run": "validate"}, {"wall_s": 1.0})
+    bad.write_text(bad.read_text().replace("validate", "edited"))  # fails its checksum
+    recs, notes = camp._load(out, camp._store(store.root))
+    assert recs[t3]["result"] == {"run": "validate"} and recs[t2]["result"] == {"run": "mine"}
+    assert notes == [f"{t3}: the store's record replaces the one in {out} (duration 20000.0 (design 30000.0), "
+                     f"seed 12 (design 11))"]
+    assert bad.exists() and not (store.records / "corrupt").exists()  # read only: nothing quarantined
+    recs, notes = camp._load(out)
+    assert recs[t3]["result"] == {"run": "old"} and "not the design point" in notes[0]
+    # run: a point the store holds is not run; an off-design record is kept, not overwritten
+    assert camp._run_point((str(out), t3, k3, kw3))[1].startswith("record differs from the design (duration")
+    camp.main(["run", "--out", str(out), "--store", str(store.root), "--workers", "1", "--tags", t3])
+    assert f"{t3}: in the store" in capsys.readouterr().out
+    with pytest.raises(SystemExit, match="--store"):
+        camp._store(tmp_path / "nowhere")
+
+
+def test_a_terminated_campaign_point_checkpoints_and_resumes_to_the_uninterrupted_result(tmp_path, monkeypatch):
+    """SIGTERM in a worker of the campaign (``timeout``, the pool ending) writes the point's checkpoint; the
+    next run resumes it to the record of an uninterrupted run."""
+    import os
+    import signal
+
+    from deltagas.md import runs
+
+    camp = _script("md_dense_campaign")
+    kw = dict(alpha=0.9, phi=0.2, n=200, dim=2, seed=3, equilibration=20, duration=400, blocks=4,
+              eh_window=(2.0, 10.0))
+    step = runs._Runner.advance_chunk
+    calls = []
+
+    def terminated_at_300(self):
+        calls.append(self.position)
+        if len(calls) == 300:
+            os.kill(os.getpid(), signal.SIGTERM)  # delivered in the runner's loop, like the pool's terminate
+        step(self)
+
+    saved = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
+    monkeypatch.setattr(runs._Runner, "advance_chunk", terminated_at_300)
+    try:
+        camp._worker_init()
+        with pytest.raises(KeyboardInterrupt):
+            camp._run_point((str(tmp_path), "p", "dense", kw))
+        assert signal.getsignal(signal.SIGTERM) == signal.SIG_IGN  # a second signal cannot cut the checkpoint
+    finally:
+        signal.signal(signal.SIGINT, saved[0])
+        signal.signal(signal.SIGTERM, saved[1])
+    assert (tmp_path / "p.ckpt.npz").exists() and not (tmp_path / "p.json").exists() and not camp._running
+    monkeypatch.setattr(runs._Runner, "advance_chunk", step)
+    assert camp._run_point((str(tmp_path), "p", "dense", kw))[1] == "done"
+    assert not (tmp_path / "p.ckpt.npz").exists()
+    rec = json.loads((tmp_path / "p.json").read_text())
+    resumed = MDDenseResult.from_dict(rec["result"])
+    assert rec["parameters"] == {"kind": "dense", **kw, "eh_window": [2.0, 10.0]}
+    assert _without_timing(resumed) == json.loads(json.dumps(_without_timing(run_dense(**kw))))

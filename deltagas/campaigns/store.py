@@ -97,14 +97,16 @@ class Store:
         return atomic_write_text(self.path(job), json.dumps(body, indent=1) + "\n")
 
     # --- reading ------------------------------------------------------------------------------------
-    def read(self, job: Job) -> dict | None:
-        """The valid record of ``job``, or None (absent, or corrupt: then moved to records/corrupt/)."""
+    def read(self, job: Job, quarantine: bool = True) -> dict | None:
+        """The valid record of ``job``, or None (absent, or corrupt: then moved to records/corrupt/ unless
+        ``quarantine`` is false, the way to read a store one may not write to)."""
         p = self.path(job)
         if not p.exists():
             return None
         rec = self._parse(p)
         if rec is None or rec["job"].get("id") != job.id:
-            self._quarantine(p)
+            if quarantine:
+                self._quarantine(p)
             return None
         return rec
 

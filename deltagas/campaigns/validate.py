@@ -124,14 +124,19 @@ def campaign_jobs(name: str = "quick") -> dict[str, list[Job]]:
     out["distribution"] = [Job.make("dsmc.steady", {"alpha": dd["alpha"], "dim": d, "n": dd["n"],
                                                     "replicas": dd["replicas"], "distribution": True}, dd["seed"])
                            for d in dd["dims"]] if dd else []
-    md = c.get("md_dense")
-    out["md_dense"] = [Job.make("md.dense", {"alpha": a, "phi": p, "n": md["n"], "dim": d, "duration": dur}, seed)
-                       for d, alphas, dur in md["states"] for a in alphas for p in md["phis"]
-                       for seed in md["seeds"]] if md else []
+    out["md_dense"] = dense_jobs(c["md_dense"]) if c.get("md_dense") else []
     for jobs in out.values():
         for j in jobs:
             check_params(j.kind, j.parameters)
     return out
+
+
+def dense_jobs(spec) -> list[Job]:
+    """The md.dense jobs of a dense specification (see :data:`CAMPAIGNS`): every (d, alpha, duration) of
+    ``states`` at every phi and seed.  ``scripts/md_dense_campaign.py`` takes its Einstein-Helfand points
+    from here, so the campaign and ``validate`` describe (and share the records of) the same runs."""
+    return [Job.make("md.dense", {"alpha": a, "phi": p, "n": spec["n"], "dim": d, "duration": dur}, seed)
+            for d, alphas, dur in spec["states"] for a in alphas for p in spec["phis"] for seed in spec["seeds"]]
 
 
 def heat_jobs(spec) -> tuple[list[Job], list[Job]]:
