@@ -246,20 +246,82 @@ def report(args):
         eh, tc, hy = r.eta_bar, r.eta_tc_bar, r.eta_hydro_bar
         print(f"| {r.alpha:g} | {r.phi:g} | {r.dim} | {k1['k_l']:.3f} | {_fmt(k1['t_perp'], k1['t_perp_err'])} | "
               f"{_ratio(tc, eh)} | {_ratio(hy, tc)} | {r.eta_kinetic_bar.mean / eh.mean:.2f} |")
-    for tag, rec in recs.items():
-        if tag.startswith("tc_"):
-            res = rec["result"]
-            ks = ", ".join(f"k l = {k * res['mean_free_path']:.3f}: {e / res['eta'] * res['eta_bar']['mean']:.4f} "
-                           f"± {de / res['eta'] * res['eta_bar']['mean']:.2g}" for k, e, de in
-                           zip(res["k"], res["eta_k"], res["eta_k_err"]))
-            print(f"\n{tag}: eta_bar(k -> 0) = {_fmt(res['eta_bar']['mean'], res['eta_bar']['err'])}; {ks}; "
-                  f"{res['collisions']:.3g} collisions, {res['wall_s']:.0f} s")
+    _finite_size_report(recs)
     rows += _response_report(recs)
     if args.figures:
         from deltagas.md.dense import dense_figures
 
         files = dense_figures(rows, Path(args.out) / "figures")
         print("\nfigures: " + ", ".join(str(f) for f in files))
+
+
+def _current_series(recs):
+    """Per state (d, alpha, phi): the transverse-current series at every N, sorted by N: (tag, N, [(m, k l,
+    eta_bar(k), err)], eta_bar(k -> 0), collisions, wall); from the eh_ records (the current sampled beside EH)
+    and the tc_ records (run_viscosity).  The dilute units of each series are those of its measured T."""
+    from deltagas.md import MDDenseResult, MDViscosityResult
+    from deltagas.stats import MeanErr
+
+    out = {}
+    for tag, rec in recs.items():
+        if tag.startswith("eh_"):
+            r = MDDenseResult.from_dict(rec["result"])
+            ks = [(c["m"], c["k_l"], c["eta_bar"], c["err"]) for c in r.eta_tc_k]
+            bar = r.eta_tc_bar
+        elif tag.startswith("tc_"):
+            r = MDViscosityResult.from_dict(rec["result"])
+            f = r.eta_bar.mean / r.eta.mean  # eta -> eta_bar at the run's T
+            ks = [(m, k * r.mean_free_path, e * f, de * f)
+                  for m, k, e, de in zip(rec["parameters"]["modes"], r.k, r.eta_k, r.eta_k_err)]
+            bar = MeanErr(r.eta_bar.mean, r.eta_bar.err, r.blocks)
+        else:
+            continue
+        if ks:
+            out.setdefault((r.dim, r.alpha, r.phi), []).append((tag, r.n, ks, bar, r.collisions, r.wall_s))
+    return {st: sorted(v, key=lambda s: s[1]) for st, v in out.items()}
+
+
+def _finite_size_report(recs):
+    """The states measured at more than one N: every quantity of the eh_ records side by side, and the
+    current's eta_bar(k) against k l at every N (what the k -> 0 extrapolation rests on)."""
+    from deltagas.md import MDDenseResult
+    from deltagas.stats import MeanErr
+
+    eh = {}
+    for tag, rec in recs.items():
+        if tag.startswith("eh_"):
+            r = MDDenseResult.from_dict(rec["result"])
+            eh.setdefault((r.dim, r.alpha, r.phi), []).append(r)
+    multi = {st: sorted(rs, key=lambda r: r.n) for st, rs in eh.items() if len({r.n for r in rs}) > 1}
+    if multi:
+        print("\nFinite size (the same state at two N; errors in quadrature)")
+        print("\n| alpha | phi | d | quantity | small N | large N | large/small - 1 | large/Enskog - 1 |")
+        print("|---|---|---|---|---|---|---|---|")
+        for (d, a, phi), rs in multi.items():
+            small, large = rs[0], rs[-1]
+            rows = {c["quantity"]: c for c in small.comparison()}
+            for c in large.comparison():
+                s = rows.get(c["quantity"])
+                if s is None or c["quantity"] == "Delta*_st":
+                    continue
+                print(f"| {a:g} | {phi:g} | {d} | {c['quantity']} | {_fmt(s['measured'], s['err'])} (N = {small.n}) "
+                      f"| {_fmt(c['measured'], c['err'])} (N = {large.n}) | "
+                      f"{_ratio(MeanErr(c['measured'], c['err'], 10), MeanErr(s['measured'], s['err'], 10))} | "
+                      f"{100 * c['dev_enskog']:+.2f} % |")
+    series = {st: v for st, v in _current_series(recs).items() if len({s[1] for s in v}) > 1}
+    if series:
+        print("\nThe transverse current at every N: eta_bar(k) against k l and the k -> 0 extrapolation (linear in "
+              "k^2); Enskog's eta_bar beside")
+        print("\n| alpha | phi | d | record | N | eta_bar(k) at k l | eta_bar (k -> 0) | /Enskog - 1 | coll., wall |")
+        print("|---|---|---|---|---|---|---|---|---|")
+        for (d, a, phi), v in series.items():
+            r = next((r for r in eh.get((d, a, phi), ())), None)
+            en = r.theory["enskog"]["eta"] if r else None
+            for tag, n, ks, bar, coll, wall in v:
+                kk = "; ".join(f"{kl:.3f}: {_fmt(e, de)}" for _, kl, e, de in ks)
+                dev = f"{100 * (bar.mean / en - 1):+.1f} % ({(bar.mean - en) / bar.err:+.1f} sigma)" if en else ""
+                print(f"| {a:g} | {phi:g} | {d} | {tag} | {n} | {kk} | {_fmt(bar.mean, bar.err)} | {dev} | "
+                      f"{coll:.3g}, {wall:.0f} s |")
 
 
 def _response_report(recs):

@@ -219,3 +219,24 @@ def test_a_terminated_campaign_point_checkpoints_and_resumes_to_the_uninterrupte
     resumed = MDDenseResult.from_dict(rec["result"])
     assert rec["parameters"] == {"kind": "dense", **kw, "eh_window": [2.0, 10.0]}
     assert _without_timing(resumed) == json.loads(json.dumps(_without_timing(run_dense(**kw))))
+
+
+def test_the_finite_size_report_sets_the_same_state_side_by_side(tmp_path, capsys):
+    """report: a state at two N gives the finite-size table and the current's series at both N; in d = 2 the
+    smallest k l falls as N^(-1/2) at fixed phi, and Z (a local quantity) does not move with N."""
+    from deltagas.io import run_record, write_json
+
+    camp = _script("md_dense_campaign")
+    kw = dict(alpha=0.9, phi=0.2, dim=2, seed=3, equilibration=20, duration=400, blocks=4, eh_window=(2.0, 10.0))
+    for tag, n in (("eh_d2_a0.9_phi0.2", 200), ("eh_d2_a0.9_phi0.2_n800", 800)):
+        write_json(tmp_path / f"{tag}.json", run_record("test", {"kind": "dense", **kw, "n": n},
+                                                        result=run_dense(**kw, n=n).as_dict()))
+    recs, _ = camp._load(tmp_path)
+    (small, large), = camp._current_series(recs).values()
+    assert (small[1], large[1]) == (200, 800)
+    assert large[2][0][1] == pytest.approx(small[2][0][1] / 2, rel=1e-9)  # k_1 l ~ 1/L ~ N^(-1/2)
+    camp.main(["report", "--out", str(tmp_path)])
+    out = capsys.readouterr().out
+    z = next(line for line in out.splitlines() if line.startswith("| 0.9 | 0.2 | 2 | Z |") and "(N = 800)" in line)
+    assert "(N = 200)" in z and abs(float(z.split("|")[7].split("%")[0])) < 1.0  # Z: large/small - 1 < 1 %
+    assert sum(line.startswith("| 0.9 | 0.2 | 2 | eh_d2_a0.9_phi0.2") for line in out.splitlines()) == 2
