@@ -210,7 +210,8 @@ def _ratio(a, b):
 def report(args):
     from deltagas.md import MDDenseResult
 
-    recs, notes = _load(args.out, _store(args.store))
+    store = _store(args.store)
+    recs, notes = _load(args.out, store)
     for note in notes:
         print(f"note: {note}\n")
     rows = []
@@ -247,6 +248,7 @@ def report(args):
         print(f"| {r.alpha:g} | {r.phi:g} | {r.dim} | {k1['k_l']:.3f} | {_fmt(k1['t_perp'], k1['t_perp_err'])} | "
               f"{_ratio(tc, eh)} | {_ratio(hy, tc)} | {r.eta_kinetic_bar.mean / eh.mean:.2f} |")
     _finite_size_report(recs)
+    _replicate_report(recs, store)
     rows += _response_report(recs)
     if args.figures:
         from deltagas.md.dense import dense_figures
@@ -322,6 +324,44 @@ def _finite_size_report(recs):
                 dev = f"{100 * (bar.mean / en - 1):+.1f} % ({(bar.mean - en) / bar.err:+.1f} sigma)" if en else ""
                 print(f"| {a:g} | {phi:g} | {d} | {tag} | {n} | {kk} | {_fmt(bar.mean, bar.err)} | {dev} | "
                       f"{coll:.3g}, {wall:.0f} s |")
+
+
+def _replicate_report(recs, store):
+    """The EH points whose record here and whose validate-store record are both the design's: the same job
+    run twice.  Bit-identical where the same engine ran it; otherwise two independent trajectories, whose
+    differences test the error bars (chi^2 of (b - a)/sqrt(err_a^2 + err_b^2) over the quantities)."""
+    from deltagas.md import MDDenseResult
+
+    same, pairs = [], []
+    for _, tag, kind, kw in POINTS:
+        other = _from_store(store, tag, kind, kw)
+        mine = recs.get(tag)
+        if other is None or mine is None or other is mine or _off_design(mine, kind, kw):
+            continue
+        if mine["result"] == other["result"] or all(mine["result"][q] == other["result"][q]
+                                                     for q in ("Z", "T", "a2", "eta_bar", "collisions")):
+            same.append(tag)
+        else:
+            pairs.append((tag, MDDenseResult.from_dict(mine["result"]), MDDenseResult.from_dict(other["result"])))
+    if not same and not pairs:
+        return
+    print(f"\nReplicates (the same job here and in the validate store): bit-identical at {len(same)} points "
+          f"({', '.join(same) or 'none'}); independent trajectories (another engine) at {len(pairs)}:")
+    print("\n| alpha | phi | d | quantity | here | store | (store - here)/err |")
+    print("|---|---|---|---|---|---|---|")
+    chi2 = []
+    for tag, a, b in pairs:
+        rb = {c["quantity"]: c for c in b.comparison()}
+        for c in a.comparison():
+            o = rb.get(c["quantity"])
+            if o is None or c["quantity"] == "Delta*_st" or (c["quantity"] == "T_st" and a.alpha == 1.0):
+                continue
+            z = (o["measured"] - c["measured"]) / math.hypot(c["err"], o["err"])
+            chi2.append(z * z)
+            print(f"| {a.alpha:g} | {a.phi:g} | {a.dim} | {c['quantity']} | {_fmt(c['measured'], c['err'])} | "
+                  f"{_fmt(o['measured'], o['err'])} | {z:+.1f} |")
+    if chi2:
+        print(f"\nchi^2 / dof = {sum(chi2):.1f} / {len(chi2)} (quantities of one trajectory are correlated)")
 
 
 def _response_report(recs):

@@ -240,3 +240,29 @@ def test_the_finite_size_report_sets_the_same_state_side_by_side(tmp_path, capsy
     z = next(line for line in out.splitlines() if line.startswith("| 0.9 | 0.2 | 2 | Z |") and "(N = 800)" in line)
     assert "(N = 200)" in z and abs(float(z.split("|")[7].split("%")[0])) < 1.0  # Z: large/small - 1 < 1 %
     assert sum(line.startswith("| 0.9 | 0.2 | 2 | eh_d2_a0.9_phi0.2") for line in out.splitlines()) == 2
+
+
+def test_the_replicate_report_tells_a_rerun_from_an_independent_trajectory(tmp_path, capsys, monkeypatch):
+    """report --store: the same job here and in the store is either bit-identical (the same engine) or two
+    independent trajectories, whose differences are given in units of the combined error."""
+    from deltagas.campaigns.store import Store
+    from deltagas.io import run_record, write_json
+
+    camp = _script("md_dense_campaign")
+    kw = dict(alpha=0.9, phi=0.2, n=200, dim=2, seed=3, equilibration=20, duration=400, blocks=4,
+              eh_window=(2.0, 10.0))
+    monkeypatch.setattr(camp, "POINTS", [("eh2", "eh_a", "dense", kw), ("eh2", "eh_b", "dense", {**kw, "phi": 0.1})])
+    store = Store(tmp_path / "store")
+    out = tmp_path / "out"
+    a, b = run_dense(**kw), run_dense(**{**kw, "phi": 0.1})
+    other = run_dense(**{**kw, "phi": 0.1, "seed": 4})  # stands for the same job run by another engine
+    for tag, p, res, st in (("eh_a", kw, a, a), ("eh_b", {**kw, "phi": 0.1}, b, other)):
+        write_json(out / f"{tag}.json", run_record("test", {"kind": "dense", **p}, result=res.as_dict()))
+        store.write(camp._job(p), json.loads(json.dumps(st.as_dict())), {"wall_s": 1.0})
+    camp.main(["report", "--out", str(out), "--store", str(store.root)])
+    text = capsys.readouterr().out
+    assert "bit-identical at 1 points (eh_a); independent trajectories (another engine) at 1:" in text
+    z = next(line for line in text[text.index("Replicates"):].splitlines() if line.startswith("| 0.9 | 0.1 | 2 | Z | "))
+    assert float(z.split("|")[7]) == pytest.approx((other.Z.mean - b.Z.mean) / math.hypot(b.Z.err, other.Z.err),
+                                                   abs=0.06)
+    assert "chi^2 / dof" in text
