@@ -262,7 +262,8 @@ def test_the_replicate_report_tells_a_rerun_from_an_independent_trajectory(tmp_p
     camp.main(["report", "--out", str(out), "--store", str(store.root)])
     text = capsys.readouterr().out
     assert "bit-identical at 1 points (eh_a); independent trajectories (another engine) at 1:" in text
-    z = next(line for line in text[text.index("Replicates"):].splitlines() if line.startswith("| 0.9 | 0.1 | 2 | Z | "))
+    replicates = text[text.index("Replicates"):].splitlines()
+    z = next(line for line in replicates if line.startswith("| 0.9 | 0.1 | 2 | Z | "))
     assert float(z.split("|")[7]) == pytest.approx((other.Z.mean - b.Z.mean) / math.hypot(b.Z.err, other.Z.err),
                                                    abs=0.06)
     assert "chi^2 / dof" in text
