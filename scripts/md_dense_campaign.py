@@ -95,7 +95,7 @@ def _from_store(store, tag, kind, kw):
     from deltagas.io import jsonable
 
     return {"command": f"deltagas validate (store record {rec['job']['id']})", "parameters": jsonable({"kind": kind, **kw}),
-            "version": rec.get("version"), "time": rec.get("written"), "result": rec["results"]}
+            "version": rec.get("version"), "time": rec.get("written"), "result": rec["results"], "store": True}
 
 
 _running = False  # in a worker: a point is being run
@@ -336,7 +336,7 @@ def _replicate_report(recs, store):
     for _, tag, kind, kw in POINTS:
         other = _from_store(store, tag, kind, kw)
         mine = recs.get(tag)
-        if other is None or mine is None or other is mine or _off_design(mine, kind, kw):
+        if other is None or mine is None or mine.get("store") or _off_design(mine, kind, kw):
             continue
         if mine["result"] == other["result"] or all(mine["result"][q] == other["result"][q]
                                                      for q in ("Z", "T", "a2", "eta_bar", "collisions")):

@@ -267,3 +267,6 @@ def test_the_replicate_report_tells_a_rerun_from_an_independent_trajectory(tmp_p
     assert float(z.split("|")[7]) == pytest.approx((other.Z.mean - b.Z.mean) / math.hypot(b.Z.err, other.Z.err),
                                                    abs=0.06)
     assert "chi^2 / dof" in text
+    (out / "eh_a.json").unlink()  # the store's record alone is no replicate
+    camp.main(["report", "--out", str(out), "--store", str(store.root)])
+    assert "bit-identical at 0 points (none); independent trajectories (another engine) at 1:" in capsys.readouterr().out
