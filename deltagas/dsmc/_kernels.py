@@ -607,6 +607,47 @@ def _probe(vr, cs, sn, out, n_modes, pre):
         out[SLAB_SUM_V4] = v4
 
 
+@njit(cache=True)
+def _cell_bound(vr, start, n_c):
+    """Mean velocity (wx, wy, wz) of the particles vr[start:start + n_c] and the exact bound of their speeds
+    about it, max |v_i - w| (1 + 1e-12)."""
+    d = vr.shape[1]
+    wx = 0.0
+    wy = 0.0
+    wz = 0.0
+    for i in range(start, start + n_c):
+        wx += vr[i, 0]
+        wy += vr[i, 1]
+        if d == 3:
+            wz += vr[i, 2]
+    wx /= n_c
+    wy /= n_c
+    wz /= n_c
+    q_max = 0.0
+    for i in range(start, start + n_c):
+        q = _speed2(vr, i, d, wx, wy, wz)
+        if q > q_max:
+            q_max = q
+    return wx, wy, wz, math.sqrt(q_max) * (1.0 + 1e-12)
+
+
+@njit(cache=True)
+def _collide_cells(vr, vflat, xr, off, n_cells, pair_rate, dt, alpha, delta, seed, tag_a, step, bi, bj, bu, acc,
+                   k, dx, cph, tacc, cache_bytes):
+    """The collisions of one step, cell after cell (cell c holds vr[off[c]:off[c + 1]]): :func:`collide_group`
+    with the cell's mean velocity and exact speed bound, Bird's pair rate, the group key = cell, and the
+    Fourier book-keeping (``k`` != 0) about the cell centre (c + 1/2) dx with the phases cph[c]."""
+    d = vr.shape[1]
+    for c in range(n_cells):
+        start = off[c]
+        n_c = off[c + 1] - start
+        if n_c < 2:
+            continue
+        wx, wy, wz, smax = _cell_bound(vr, start, n_c)
+        collide_group(vr, vflat, start, n_c, d, wx, wy, wz, smax, pair_rate, dt, alpha, delta, seed, tag_a, step,
+                      c, bi, bj, bu, acc, xr, k, (c + 0.5) * dx, cph[c], tacc, cache_bytes)
+
+
 @njit(cache=True, parallel=True)
 def slab_chunk(x, v, xb, vb, seed, step0, n_steps, sample_every, replica0, alpha, delta, length, n_cells,
                pair_rate, dt, k, n_modes, batch, rec, cache_bytes=config.DSMC_IN_CACHE_BYTES):
@@ -664,30 +705,8 @@ def slab_chunk(x, v, xb, vb, seed, step0, n_steps, sample_every, replica0, alpha
                 _probe(vr, cs, sn, out, n_modes, True)
             for a in range(N_ACC):
                 acc[a] = 0.0
-            for c in range(n_cells):
-                start = off[c]
-                n_c = off[c + 1] - start
-                if n_c < 2:
-                    continue
-                wx = 0.0
-                wy = 0.0
-                wz = 0.0
-                for i in range(start, start + n_c):
-                    wx += vr[i, 0]
-                    wy += vr[i, 1]
-                    if d == 3:
-                        wz += vr[i, 2]
-                wx /= n_c
-                wy /= n_c
-                wz /= n_c
-                q_max = 0.0
-                for i in range(start, start + n_c):
-                    q = _speed2(vr, i, d, wx, wy, wz)
-                    if q > q_max:
-                        q_max = q
-                collide_group(vr, vflat, start, n_c, d, wx, wy, wz, math.sqrt(q_max) * (1.0 + 1e-12),
-                              pair_rate, dt, alpha, delta, seed, tag_a, step, c, bi, bj, bu, acc, xr, k,
-                              (c + 0.5) * dx, cph[c], tacc, cache_bytes)
+            _collide_cells(vr, vflat, xr, off, n_cells, pair_rate, dt, alpha, delta, seed, tag_a, step, bi, bj,
+                           bu, acc, k, dx, cph, tacc, cache_bytes)
             for a in range(N_ACC):
                 acc_sample[a] += acc[a]
             if sampling:
