@@ -14,7 +14,8 @@ Stages (ms per step; the sampled stages are divided by the 10 steps of a sample 
                  twice the candidates and collisions, checks that this part is linear)
   transfer       _collide_cells with k minus without (the book-keeping of every collision)
   phases, probe  cos/sin of k x (_phases) and the pre/post-collision sums (_probe), per sample / 10
-Every number is the best of --repeats runs of one step on the same state (copied back between runs).
+Every number is the best of --repeats runs of one step on the same state (copied back between runs), in CPU
+time of the process (--wall: wall time).
 """
 
 from __future__ import annotations
@@ -30,13 +31,16 @@ from numba import njit
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from dsmc_throughput import ALPHA, _slab_setup  # noqa: E402
+from dsmc_throughput import ALPHA, _baseline_shear_module, _slab_setup  # noqa: E402
 
 from deltagas import config  # noqa: E402
 from deltagas.dsmc import _kernels as K  # noqa: E402
 
 MODES = 2
 SAMPLE_EVERY = 10
+#: the clock of the stage timings: CPU time of the process (the machine is shared; the CPU time of a stage is
+#: much less disturbed by other work than its wall time).  --wall switches to wall time.
+CLOCK = time.process_time
 
 
 @njit(cache=True)
@@ -54,9 +58,9 @@ def _best(f, repeats, reset=None):
     for _ in range(repeats):
         if reset is not None:
             reset()
-        t0 = time.perf_counter()
+        t0 = CLOCK()
         f()
-        best = min(best, time.perf_counter() - t0)
+        best = min(best, CLOCK() - t0)
     return best
 
 
@@ -124,6 +128,19 @@ def profile(n, dim, repeats):
                                                    SAMPLE_EVERY, 0, ALPHA, 1.0, length, n_cells, pair_rate, dt, k,
                                                    MODES, 64, rec), max(1, repeats // 2),
                               lambda: (xf.__setitem__(slice(None), x), vf.__setitem__(slice(None), v))) / steps
+    base = _baseline_shear_module() if dim == 2 else None
+    if base is not None:
+        srec = np.zeros((1, steps // SAMPLE_EVERY, base.N_SREC))
+        cnt1, off1 = np.zeros((1, n_cells + 1), np.int64), np.zeros((1, n_cells + 1), np.int64)
+
+        def shear():
+            base.shear_chunk(xf, vf, np.empty_like(xf), np.empty_like(vf), cnt1, off1, 1, 40, steps, SAMPLE_EVERY, 0,
+                             ALPHA, 1.0, length, n_cells, pair_rate, dt, k, 64, srec)
+
+        reset_f = lambda: (xf.__setitem__(slice(None), x), vf.__setitem__(slice(None), v))  # noqa: E731
+        reset_f()
+        shear()  # compile
+        t["shear kernel"] = _best(shear, max(1, repeats // 2), reset_f) / steps
     parts = {"stream+sort": t["stream+sort"], "cell bound": t["cell bound"],
              "per-cell fixed": t["dt -> 0"] - t["cell bound"], "candidates+collisions": t["collide, k=0"] - t["dt -> 0"],
              "transfer": t["collide, k"] - t["collide, k=0"], "phases": t["phases"], "probe pre": t["probe pre"],
@@ -136,6 +153,9 @@ def profile(n, dim, repeats):
               f"{1e9 * val / n_coll:7.1f} ns/collision")
     print(f"  {'sum of the stages':<26} {1e3 * total:8.3f} ms/step;  whole kernel {1e3 * t['whole kernel']:8.3f} ms/step"
           f" = {n_coll / t['whole kernel']:.3e} collisions/s")
+    if "shear kernel" in t:
+        print(f"  shear-wave kernel (the baseline) {1e3 * t['shear kernel']:8.3f} ms/step; slab/shear speed "
+              f"{t['shear kernel'] / t['whole kernel']:.3f}")
     print("  raw:", {key: round(1e3 * val, 3) for key, val in t.items()})
     return parts, t
 
@@ -145,7 +165,11 @@ def main(argv=None):
     p.add_argument("--n", type=float, default=1e6)
     p.add_argument("--dims", type=int, nargs="+", default=[2, 3])
     p.add_argument("--repeats", type=int, default=5)
+    p.add_argument("--wall", action="store_true", help="time in wall-clock seconds instead of CPU seconds")
     args = p.parse_args(argv)
+    if args.wall:
+        global CLOCK
+        CLOCK = time.perf_counter
     for dim in args.dims:
         profile(int(args.n), dim, args.repeats)
 

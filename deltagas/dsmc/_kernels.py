@@ -551,58 +551,98 @@ def _phases(xr, k, cs, sn):
         sn[i] = math.sin(k * xr[i])
 
 
+#: Particles per block of :func:`_probe` (their velocities and phase powers stay in L1 over the modes).
+PROBE_BLOCK = 256
+
+
 @njit(cache=True)
 def _probe(vr, cs, sn, out, n_modes, pre):
-    """Fourier sums of the slab record (see the layout above) into ``out`` (the record of one sample):
-    post-collision quantities, or (``pre``) the fluxes before the collisions.  Modes m >= 2 by powers of the
-    mode-1 phase."""
+    """Fourier sums of the slab record (see the layout above) added into ``out`` (the record of one sample):
+    post-collision quantities, or (``pre``) the fluxes before the collisions.  Modes m >= 1 by powers of the
+    mode-1 phase (cs - i sn).
+
+    The particles are taken in blocks of PROBE_BLOCK, mode after mode within a block, with the sums of the
+    mode held in scalars (registers) over the block: every sum still adds its terms in particle order, the
+    same terms as a plain double loop (particles, then modes) adding into ``out``."""
     N, d = vr.shape
     per = 4 * d + 7
-    base0 = SLAB_NSCALAR
-    q_pre = 2 * d + 3
+    ppr = np.empty(PROBE_BLOCK)  # the phase power of the current mode, per particle of the block
+    ppi = np.empty(PROBE_BLOCK)
     v4 = 0.0
-    for i in range(N):
-        vx = vr[i, 0]
-        e = vx * vx
-        for a in range(1, d):
-            e += vr[i, a] * vr[i, a]
-        if not pre:
-            v4 += e * e
-        e *= 0.5
-        pr, pim = 1.0, 0.0
+    for i0 in range(0, N, PROBE_BLOCK):
+        nb = min(PROBE_BLOCK, N - i0)
+        for q in range(nb):
+            ppr[q] = 1.0
+            ppi[q] = 0.0
         for m in range(n_modes + 1):
-            if m > 0:  # (p)(cs - i sn)
-                pr, pim = pr * cs[i] + pim * sn[i], pim * cs[i] - pr * sn[i]
-            b = base0 + 2 * per * m
-            if pre:
-                o = b + 2 * q_pre
-                for a in range(d):
-                    w = vx * vr[i, a]
-                    out[o + 2 * a] += w * pr
-                    out[o + 2 * a + 1] += w * pim
+            b = SLAB_NSCALAR + 2 * per * m
+            o = b + 2 * (2 * d + 3) if pre else b + 2 * (d + 2)  # the flux sums v_x v_a, e v_x
+            fxr, fxi, fyr, fyi = out[o], out[o + 1], out[o + 2], out[o + 3]
+            fzr = out[o + 4] if d == 3 else 0.0
+            fzi = out[o + 5] if d == 3 else 0.0
+            fer, fei = out[o + 2 * d], out[o + 2 * d + 1]
+            if not pre:
+                nr, ni, vxr, vxi, vyr, vyi = out[b], out[b + 1], out[b + 2], out[b + 3], out[b + 4], out[b + 5]
+                vzr = out[b + 6] if d == 3 else 0.0
+                vzi = out[b + 7] if d == 3 else 0.0
+                er, ei = out[b + 2 * (d + 1)], out[b + 2 * (d + 1) + 1]
+                e2r, e2i = out[b + 2 * (4 * d + 6)], out[b + 2 * (4 * d + 6) + 1]
+            for q in range(nb):
+                i = i0 + q
+                pr = ppr[q]
+                pim = ppi[q]
+                if m > 0:  # (p)(cs - i sn)
+                    pr, pim = pr * cs[i] + pim * sn[i], pim * cs[i] - pr * sn[i]
+                    ppr[q] = pr
+                    ppi[q] = pim
+                vx = vr[i, 0]
+                vy = vr[i, 1]
+                vz = vr[i, 2] if d == 3 else 0.0
+                e = vx * vx
+                e += vy * vy
+                if d == 3:
+                    e += vz * vz
+                if not pre and m == 0:
+                    v4 += e * e
+                e *= 0.5
+                w = vx * vx
+                fxr += w * pr
+                fxi += w * pim
+                w = vx * vy
+                fyr += w * pr
+                fyi += w * pim
+                if d == 3:
+                    w = vx * vz
+                    fzr += w * pr
+                    fzi += w * pim
                 w = e * vx
-                out[o + 2 * d] += w * pr
-                out[o + 2 * d + 1] += w * pim
-            else:
-                out[b] += pr
-                out[b + 1] += pim
-                for a in range(d):
-                    w = vr[i, a]
-                    out[b + 2 + 2 * a] += w * pr
-                    out[b + 3 + 2 * a] += w * pim
-                out[b + 2 * (d + 1)] += e * pr
-                out[b + 2 * (d + 1) + 1] += e * pim
-                o = b + 2 * (d + 2)
-                for a in range(d):
-                    w = vx * vr[i, a]
-                    out[o + 2 * a] += w * pr
-                    out[o + 2 * a + 1] += w * pim
-                w = e * vx
-                out[o + 2 * d] += w * pr
-                out[o + 2 * d + 1] += w * pim
-                w = e * e
-                out[b + 2 * (4 * d + 6)] += w * pr
-                out[b + 2 * (4 * d + 6) + 1] += w * pim
+                fer += w * pr
+                fei += w * pim
+                if not pre:
+                    nr += pr
+                    ni += pim
+                    vxr += vx * pr
+                    vxi += vx * pim
+                    vyr += vy * pr
+                    vyi += vy * pim
+                    if d == 3:
+                        vzr += vz * pr
+                        vzi += vz * pim
+                    er += e * pr
+                    ei += e * pim
+                    w = e * e
+                    e2r += w * pr
+                    e2i += w * pim
+            out[o], out[o + 1], out[o + 2], out[o + 3] = fxr, fxi, fyr, fyi
+            if d == 3:
+                out[o + 4], out[o + 5] = fzr, fzi
+            out[o + 2 * d], out[o + 2 * d + 1] = fer, fei
+            if not pre:
+                out[b], out[b + 1], out[b + 2], out[b + 3], out[b + 4], out[b + 5] = nr, ni, vxr, vxi, vyr, vyi
+                if d == 3:
+                    out[b + 6], out[b + 7] = vzr, vzi
+                out[b + 2 * (d + 1)], out[b + 2 * (d + 1) + 1] = er, ei
+                out[b + 2 * (4 * d + 6)], out[b + 2 * (4 * d + 6) + 1] = e2r, e2i
     if not pre:
         out[SLAB_SUM_V4] = v4
 
