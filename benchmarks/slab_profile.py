@@ -44,11 +44,11 @@ CLOCK = time.process_time
 
 
 @njit(cache=True)
-def _bounds(vr, off, n_cells):
+def _bounds(vr, off, wsum, n_cells):
     s = 0.0
     for c in range(n_cells):
         if off[c + 1] - off[c] >= 2:
-            wx, wy, wz, smax = K._cell_bound(vr, off[c], off[c + 1] - off[c])
+            wx, wy, wz, smax = K._cell_bound(vr, off[c], off[c + 1] - off[c], wsum[c])
             s += wx + smax
     return s
 
@@ -73,10 +73,11 @@ def profile(n, dim, repeats):
     xr, vr = x[0], v[0]
     N = xr.shape[0]
     xo, vo = np.empty_like(xr), np.empty_like(vr)
-    cell_of = np.empty(N, np.int64)
+    cell_of = np.empty(N, np.int32)
+    wsum = np.empty((n_cells, dim))
     cnt = np.zeros(n_cells + 1, np.int64)
     off = np.zeros(n_cells + 1, np.int64)
-    K._stream_sort_periodic(xr, vr, xo, vo, cell_of, cnt, off, 0.0, length, n_cells / length, n_cells)
+    K._stream_sort_periodic(xr, vr, xo, vo, cell_of, cnt, off, wsum, 0.0, length, n_cells / length, n_cells)
     xr, vr = xo.copy(), vo.copy()  # sorted, with the cell offsets of off
     dx = length / n_cells
     cph = np.empty((n_cells, MODES, 2))
@@ -95,25 +96,25 @@ def profile(n, dim, repeats):
         vw[:] = vr
 
     def collide(kk, time_factor=1.0):
-        return lambda: K._collide_cells(vw, vflat, xr, off, n_cells, pair_rate, dt * time_factor, ALPHA, 1.0, 1, 0,
+        return lambda: K._collide_cells(vw, vflat, xr, off, wsum, n_cells, pair_rate, dt * time_factor, ALPHA, 1.0, 1, 0,
                                         21, bi, bj, bu, acc, kk, dx, cph, tacc, config.DSMC_IN_CACHE_BYTES)
 
-    xs, vs, xs2, vs2, c2, n2, o2 = xr.copy(), vr.copy(), np.empty_like(xr), np.empty_like(vr), cell_of.copy(), \
-        cnt.copy(), off.copy()
+    xs, vs, xs2, vs2, c2, n2, o2, w2 = xr.copy(), vr.copy(), np.empty_like(xr), np.empty_like(vr), cell_of.copy(), \
+        cnt.copy(), off.copy(), wsum.copy()
     # compile everything once
     for f in (collide(0.0), collide(k)):
         reset()
         f()
-    _bounds(vr, off, n_cells)
+    _bounds(vr, off, wsum, n_cells)
     acc[:] = 0.0
     reset()
     collide(0.0)()
     n_coll, n_cand, n_raise = acc[K.ACC_NCOLL], acc[K.ACC_NCAND], acc[K.ACC_NRAISE]
     t = {}
-    t["stream+sort"] = _best(lambda: K._stream_sort_periodic(xs, vs, xs2, vs2, c2, n2, o2, dt, length,
+    t["stream+sort"] = _best(lambda: K._stream_sort_periodic(xs, vs, xs2, vs2, c2, n2, o2, w2, dt, length,
                                                              n_cells / length, n_cells), repeats,
                              lambda: (xs.__setitem__(slice(None), xr), vs.__setitem__(slice(None), vr)))
-    t["cell bound"] = _best(lambda: _bounds(vr, off, n_cells), repeats)
+    t["cell bound"] = _best(lambda: _bounds(vr, off, wsum, n_cells), repeats)
     t["collide, k=0"] = _best(collide(0.0), repeats, reset)
     t["collide, k"] = _best(collide(k), repeats, reset)
     t["dt -> 0"] = _best(collide(0.0, 1e-9), repeats, reset)

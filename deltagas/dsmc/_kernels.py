@@ -514,18 +514,24 @@ def _cell_of(x, inv_dx, n_cells):
 
 
 @njit(cache=True)
-def _stream_sort_periodic(xr, vr, xo, vo, cell_of, cnt, off, dt, length, inv_dx, n_cells):
+def _stream_sort_periodic(xr, vr, xo, vo, cell_of, cnt, off, wsum, dt, length, inv_dx, n_cells):
     """Free streaming x += v_x dt in the periodic box [0, length) and a stable counting sort of the particles
-    by slab into (xo, vo); off[c] is then the first particle of cell c.  (The geometry of the box lives here:
-    walls or a second resolved direction change this function and the cell index.)"""
+    by slab into (xo, vo); off[c] is then the first particle of cell c and wsum[c] the sum of its velocities
+    (added in the cell's order, as a loop over the sorted cell would add them).  (The geometry of the box
+    lives here: walls or a second resolved direction change this function and the cell index.)
+
+    ``cell_of`` (int32, N) is work space.  The position is wrapped by x - length floor(x / length) (then x >=
+    length is folded back); inside (0, length (1 - 2^-50)) that is x itself, taken without the division."""
     N, d = vr.shape
+    inside = length * (1.0 - 2.0 ** -50)  # 0 < x < inside: x / length rounds below 1, floor 0, x unchanged
     for c in range(n_cells + 1):
         cnt[c] = 0
     for i in range(N):
         xi = xr[i] + vr[i, 0] * dt
-        xi -= length * math.floor(xi / length)
-        if xi >= length:
-            xi -= length
+        if not (0.0 < xi < inside):
+            xi -= length * math.floor(xi / length)
+            if xi >= length:
+                xi -= length
         xr[i] = xi
         c = _cell_of(xi, inv_dx, n_cells)
         cell_of[i] = c
@@ -535,13 +541,17 @@ def _stream_sort_periodic(xr, vr, xo, vo, cell_of, cnt, off, dt, length, inv_dx,
         off[c + 1] = off[c] + cnt[c]
     for c in range(n_cells):
         cnt[c] = off[c]
+        for a in range(d):
+            wsum[c, a] = 0.0
     for i in range(N):
         c = cell_of[i]
         p = cnt[c]
         cnt[c] = p + 1
         xo[p] = xr[i]
         for a in range(d):
-            vo[p, a] = vr[i, a]
+            w = vr[i, a]
+            vo[p, a] = w
+            wsum[c, a] += w
 
 
 @njit(cache=True)
@@ -648,21 +658,13 @@ def _probe(vr, cs, sn, out, n_modes, pre):
 
 
 @njit(cache=True)
-def _cell_bound(vr, start, n_c):
-    """Mean velocity (wx, wy, wz) of the particles vr[start:start + n_c] and the exact bound of their speeds
-    about it, max |v_i - w| (1 + 1e-12)."""
+def _cell_bound(vr, start, n_c, wsum):
+    """Mean velocity (wx, wy, wz) of the particles vr[start:start + n_c] (``wsum``: the sum of their velocities)
+    and the exact bound of their speeds about it, max |v_i - w| (1 + 1e-12)."""
     d = vr.shape[1]
-    wx = 0.0
-    wy = 0.0
-    wz = 0.0
-    for i in range(start, start + n_c):
-        wx += vr[i, 0]
-        wy += vr[i, 1]
-        if d == 3:
-            wz += vr[i, 2]
-    wx /= n_c
-    wy /= n_c
-    wz /= n_c
+    wx = wsum[0] / n_c
+    wy = wsum[1] / n_c
+    wz = wsum[2] / n_c if d == 3 else 0.0
     q_max = 0.0
     for i in range(start, start + n_c):
         q = _speed2(vr, i, d, wx, wy, wz)
@@ -672,10 +674,10 @@ def _cell_bound(vr, start, n_c):
 
 
 @njit(cache=True)
-def _collide_cells(vr, vflat, xr, off, n_cells, pair_rate, dt, alpha, delta, seed, tag_a, step, bi, bj, bu, acc,
-                   k, dx, cph, tacc, cache_bytes):
-    """The collisions of one step, cell after cell (cell c holds vr[off[c]:off[c + 1]]): :func:`collide_group`
-    with the cell's mean velocity and exact speed bound, Bird's pair rate, the group key = cell, and the
+def _collide_cells(vr, vflat, xr, off, wsum, n_cells, pair_rate, dt, alpha, delta, seed, tag_a, step, bi, bj, bu,
+                   acc, k, dx, cph, tacc, cache_bytes):
+    """The collisions of one step, cell after cell (cell c holds vr[off[c]:off[c + 1]], the sum of its
+    velocities is wsum[c]): :func:`collide_group` with the cell's mean velocity and exact speed bound, Bird's pair rate, the group key = cell, and the
     Fourier book-keeping (``k`` != 0) about the cell centre (c + 1/2) dx with the phases cph[c]."""
     d = vr.shape[1]
     for c in range(n_cells):
@@ -683,7 +685,7 @@ def _collide_cells(vr, vflat, xr, off, n_cells, pair_rate, dt, alpha, delta, see
         n_c = off[c + 1] - start
         if n_c < 2:
             continue
-        wx, wy, wz, smax = _cell_bound(vr, start, n_c)
+        wx, wy, wz, smax = _cell_bound(vr, start, n_c, wsum[c])
         collide_group(vr, vflat, start, n_c, d, wx, wy, wz, smax, pair_rate, dt, alpha, delta, seed, tag_a, step,
                       c, bi, bj, bu, acc, xr, k, (c + 0.5) * dx, cph[c], tacc, cache_bytes)
 
@@ -720,7 +722,8 @@ def slab_chunk(x, v, xb, vb, seed, step0, n_steps, sample_every, replica0, alpha
         swapped = False
         cnt = np.zeros(n_cells + 1, np.int64)
         off = np.zeros(n_cells + 1, np.int64)
-        cell_of = np.empty(N, np.int64)
+        cell_of = np.empty(N, np.int32)
+        wsum = np.empty((n_cells, d))
         cs = np.empty(N)
         sn = np.empty(N)
         bi = np.empty(batch, np.int64)
@@ -732,7 +735,7 @@ def slab_chunk(x, v, xb, vb, seed, step0, n_steps, sample_every, replica0, alpha
         tag_a = TAG_STRIDE * (replica0 + r)
         for s in range(n_steps):
             step = step0 + s
-            _stream_sort_periodic(xr, vr, xo, vo, cell_of, cnt, off, dt, length, inv_dx, n_cells)
+            _stream_sort_periodic(xr, vr, xo, vo, cell_of, cnt, off, wsum, dt, length, inv_dx, n_cells)
             xr, xo = xo, xr
             vr, vo = vo, vr
             swapped = not swapped
@@ -745,8 +748,8 @@ def slab_chunk(x, v, xb, vb, seed, step0, n_steps, sample_every, replica0, alpha
                 _probe(vr, cs, sn, out, n_modes, True)
             for a in range(N_ACC):
                 acc[a] = 0.0
-            _collide_cells(vr, vflat, xr, off, n_cells, pair_rate, dt, alpha, delta, seed, tag_a, step, bi, bj,
-                           bu, acc, k, dx, cph, tacc, cache_bytes)
+            _collide_cells(vr, vflat, xr, off, wsum, n_cells, pair_rate, dt, alpha, delta, seed, tag_a, step, bi,
+                           bj, bu, acc, k, dx, cph, tacc, cache_bytes)
             for a in range(N_ACC):
                 acc_sample[a] += acc[a]
             if sampling:
