@@ -565,15 +565,29 @@ def _phases(xr, k, cs, sn):
 PROBE_BLOCK = 256
 
 
+@njit(cache=True, inline="always")
+def _probe_terms(vr, i, d):
+    """v_x, v_y, v_z (0 in d = 2), |v|^2 and e = |v|^2 / 2 of particle i."""
+    vx = vr[i, 0]
+    vy = vr[i, 1]
+    vz = vr[i, 2] if d == 3 else 0.0
+    q = vx * vx
+    q += vy * vy
+    if d == 3:
+        q += vz * vz
+    return vx, vy, vz, q, q * 0.5
+
+
 @njit(cache=True)
 def _probe(vr, cs, sn, out, n_modes, pre):
-    """Fourier sums of the slab record (see the layout above) added into ``out`` (the record of one sample):
-    post-collision quantities, or (``pre``) the fluxes before the collisions.  Modes m >= 1 by powers of the
-    mode-1 phase (cs - i sn).
+    """Fourier sums of the slab record (see the layout above) added into ``out`` (the record of one sample,
+    zeroed by the caller): post-collision quantities, or (``pre``) the fluxes before the collisions.  Modes
+    m >= 1 by powers of the mode-1 phase (cs - i sn).
 
     The particles are taken in blocks of PROBE_BLOCK, mode after mode within a block, with the sums of the
     mode held in scalars (registers) over the block: every sum still adds its terms in particle order, the
-    same terms as a plain double loop (particles, then modes) adding into ``out``."""
+    same terms as a plain double loop (particles, then modes) adding into ``out``.  Mode 0 (phase 1) adds the
+    weights themselves (w * 1 = w); its imaginary parts, sums of w * 0 = +-0 from +0, stay +0 untouched."""
     N, d = vr.shape
     per = 4 * d + 7
     ppr = np.empty(PROBE_BLOCK)  # the phase power of the current mode, per particle of the block
@@ -591,58 +605,66 @@ def _probe(vr, cs, sn, out, n_modes, pre):
             fzr = out[o + 4] if d == 3 else 0.0
             fzi = out[o + 5] if d == 3 else 0.0
             fer, fei = out[o + 2 * d], out[o + 2 * d + 1]
+            nr, ni, vxr, vxi, vyr, vyi, vzr, vzi, er, ei, e2r, e2i = (0.0,) * 12
             if not pre:
                 nr, ni, vxr, vxi, vyr, vyi = out[b], out[b + 1], out[b + 2], out[b + 3], out[b + 4], out[b + 5]
                 vzr = out[b + 6] if d == 3 else 0.0
                 vzi = out[b + 7] if d == 3 else 0.0
                 er, ei = out[b + 2 * (d + 1)], out[b + 2 * (d + 1) + 1]
                 e2r, e2i = out[b + 2 * (4 * d + 6)], out[b + 2 * (4 * d + 6) + 1]
-            for q in range(nb):
-                i = i0 + q
-                pr = ppr[q]
-                pim = ppi[q]
-                if m > 0:  # (p)(cs - i sn)
-                    pr, pim = pr * cs[i] + pim * sn[i], pim * cs[i] - pr * sn[i]
+            if m == 0:
+                for i in range(i0, i0 + nb):
+                    vx, vy, vz, v2, e = _probe_terms(vr, i, d)
+                    fxr += vx * vx
+                    fyr += vx * vy
+                    if d == 3:
+                        fzr += vx * vz
+                    fer += e * vx
+                    if not pre:
+                        v4 += v2 * v2
+                        nr += 1.0
+                        vxr += vx
+                        vyr += vy
+                        if d == 3:
+                            vzr += vz
+                        er += e
+                        e2r += e * e
+            else:
+                for q in range(nb):
+                    i = i0 + q
+                    # (p)(cs - i sn)
+                    pr, pim = ppr[q] * cs[i] + ppi[q] * sn[i], ppi[q] * cs[i] - ppr[q] * sn[i]
                     ppr[q] = pr
                     ppi[q] = pim
-                vx = vr[i, 0]
-                vy = vr[i, 1]
-                vz = vr[i, 2] if d == 3 else 0.0
-                e = vx * vx
-                e += vy * vy
-                if d == 3:
-                    e += vz * vz
-                if not pre and m == 0:
-                    v4 += e * e
-                e *= 0.5
-                w = vx * vx
-                fxr += w * pr
-                fxi += w * pim
-                w = vx * vy
-                fyr += w * pr
-                fyi += w * pim
-                if d == 3:
-                    w = vx * vz
-                    fzr += w * pr
-                    fzi += w * pim
-                w = e * vx
-                fer += w * pr
-                fei += w * pim
-                if not pre:
-                    nr += pr
-                    ni += pim
-                    vxr += vx * pr
-                    vxi += vx * pim
-                    vyr += vy * pr
-                    vyi += vy * pim
+                    vx, vy, vz, v2, e = _probe_terms(vr, i, d)
+                    w = vx * vx
+                    fxr += w * pr
+                    fxi += w * pim
+                    w = vx * vy
+                    fyr += w * pr
+                    fyi += w * pim
                     if d == 3:
-                        vzr += vz * pr
-                        vzi += vz * pim
-                    er += e * pr
-                    ei += e * pim
-                    w = e * e
-                    e2r += w * pr
-                    e2i += w * pim
+                        w = vx * vz
+                        fzr += w * pr
+                        fzi += w * pim
+                    w = e * vx
+                    fer += w * pr
+                    fei += w * pim
+                    if not pre:
+                        nr += pr
+                        ni += pim
+                        vxr += vx * pr
+                        vxi += vx * pim
+                        vyr += vy * pr
+                        vyi += vy * pim
+                        if d == 3:
+                            vzr += vz * pr
+                            vzi += vz * pim
+                        er += e * pr
+                        ei += e * pim
+                        w = e * e
+                        e2r += w * pr
+                        e2i += w * pim
             out[o], out[o + 1], out[o + 2], out[o + 3] = fxr, fxi, fyr, fyi
             if d == 3:
                 out[o + 4], out[o + 5] = fzr, fzi
