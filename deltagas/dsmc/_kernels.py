@@ -168,8 +168,9 @@ def small_phase(t):
 
 
 @njit(cache=True, inline="always")
-def transfer(v, i, j, dim, kick, sx, sy, sz, xr, kwave, xc, cph, tacc):
-    """Fourier book-keeping of one collision (after :func:`collide_pair` with its ``kick``).
+def transfer(v, i, j, dim, kick, sx, sy, sz, ci, si, cj, sj, cph, tacc):
+    """Fourier book-keeping of one collision (after :func:`collide_pair` with its ``kick``); (ci, si) and
+    (cj, sj) are the (cos, sin) of kwave (x - xc) of the partners (:func:`small_phase`, xc the cell centre).
 
     With phi(x) = exp(-i m kwave x) for the modes m = 0 .. M, the collision changes the Fourier sums of the
     momentum by dv_i (phi_i - phi_j) (dv_j = -dv_i) and of the kinetic energy (per unit mass) by
@@ -190,8 +191,6 @@ def transfer(v, i, j, dim, kick, sx, sy, sz, xr, kwave, xc, cph, tacc):
     half_d = 0.5 * (de_i - de_j)
     half_s = 0.5 * (de_i + de_j)
     tacc[0, dim + 1, 0] += de_i + de_j
-    ci, si = small_phase(kwave * (xr[i] - xc))
-    cj, sj = small_phase(kwave * (xr[j] - xc))
     pir, pii, pjr, pji = 1.0, 0.0, 1.0, 0.0
     for m in range(1, tacc.shape[0]):
         # (p)(c - i s): the m-th power of exp(-i kwave (x - xc))
@@ -311,11 +310,15 @@ def collide_group(v, vflat, start, count, dim, wx, wy, wz, smax, pair_rate, dt, 
             u = bu[3 * q + 2] * gmax
             if u * u >= g2:  # reject with probability 1 - |g| / g_max
                 continue
+            ci, si, cj, sj = 1.0, 0.0, 1.0, 0.0
+            if kwave != 0.0:  # the phases first: their latency hides behind the collision
+                ci, si = small_phase(kwave * (xr[i] - xc))
+                cj, sj = small_phase(kwave * (xr[j] - xc))
             g = math.sqrt(g2)
             sx, sy, sz = sample_sigma_hat(gx, gy, gz, g, dim, base_s, SIGMA_COUNTERS * (c + q))
             gn = collide_pair(v, i, j, dim, sx, sy, sz, alpha, delta)
             if kwave != 0.0:
-                transfer(v, i, j, dim, -0.5 * (1.0 + alpha) * gn + delta, sx, sy, sz, xr, kwave, xc, cph, tacc)
+                transfer(v, i, j, dim, -0.5 * (1.0 + alpha) * gn + delta, sx, sy, sz, ci, si, cj, sj, cph, tacc)
             acc[ACC_NCOLL] += 1.0
             acc[ACC_SUM_GN] -= gn
             acc[ACC_SUM_GN2] += gn * gn
@@ -705,6 +708,9 @@ def _collide_cells(vr, vflat, xr, off, wsum, n_cells, pair_rate, dt, alpha, delt
     for c in range(n_cells):
         start = off[c]
         n_c = off[c + 1] - start
+        if k != 0.0 and c + 1 < n_cells:  # the positions of the next cell (read by the book-keeping only)
+            for i in range(off[c + 1], off[c + 2], 8):
+                _prefetch(xr, i)
         if n_c < 2:
             continue
         wx, wy, wz, smax = _cell_bound(vr, start, n_c, wsum[c])
