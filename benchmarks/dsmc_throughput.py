@@ -150,8 +150,11 @@ def _baseline_shear_module():
         return None
     src = src.replace("from .. import config", "from deltagas import config").replace(
         "from .._rng import", "from deltagas._rng import")
-    path = Path(tempfile.mkdtemp()) / "baseline_shear_kernels.py"
-    path.write_text(src)
+    # a stable path per commit, so that numba's cache of the compiled baseline is reused by later runs
+    path = Path(tempfile.gettempdir()) / f"deltagas-baseline-{SHEAR_BASELINE_COMMIT}" / "baseline_shear_kernels.py"
+    path.parent.mkdir(exist_ok=True)
+    if not path.exists() or path.read_text() != src:
+        path.write_text(src)
     spec = importlib.util.spec_from_file_location("baseline_shear_kernels", path)
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
