@@ -157,6 +157,7 @@ def _baseline_shear_module():
         path.write_text(src)
     spec = importlib.util.spec_from_file_location("baseline_shear_kernels", path)
     mod = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = mod  # numba's cache finds the module of a cached function by its name
     spec.loader.exec_module(mod)
     return mod
 
