@@ -13,7 +13,9 @@ Stages (ms per step; the sampled stages are divided by the 10 steps of a sample 
   cand.+coll.    the rest of "collide, k=0" (the candidates, collisions and bound raises; the raw "dt x 2",
                  twice the candidates and collisions, checks that this part is linear)
   transfer       _collide_cells with k minus without (the book-keeping of every collision)
-  phases, probe  cos/sin of k x (_phases) and the pre/post-collision sums (_probe), per sample / 10
+  phases, probe  cos/sin of k x (_phases) and the pre/post-collision sums (_probe), per sample / 10, each as a
+                 pass over all particles (the kernel runs them group of cells by group of cells, around the
+                 group's collisions, while the group is in cache)
 Every number is the best of --repeats runs of one step on the same state (copied back between runs), in CPU
 time of the process (--wall: wall time).
 """
@@ -96,7 +98,7 @@ def profile(n, dim, repeats):
         vw[:] = vr
 
     def collide(kk, time_factor=1.0):
-        return lambda: K._collide_cells(vw, vflat, xr, off, wsum, n_cells, pair_rate, dt * time_factor, ALPHA, 1.0, 1, 0,
+        return lambda: K._collide_cells(vw, vflat, xr, off, wsum, 0, n_cells, pair_rate, dt * time_factor, ALPHA, 1.0, 1, 0,
                                         21, bi, bj, bu, acc, kk, dx, cph, tacc, config.DSMC_IN_CACHE_BYTES)
 
     xs, vs, xs2, vs2, c2, n2, o2, w2 = xr.copy(), vr.copy(), np.empty_like(xr), np.empty_like(vr), cell_of.copy(), \
@@ -119,9 +121,10 @@ def profile(n, dim, repeats):
     t["collide, k"] = _best(collide(k), repeats, reset)
     t["dt -> 0"] = _best(collide(0.0, 1e-9), repeats, reset)
     t["dt x 2"] = _best(collide(0.0, 2.0), repeats, reset)
-    t["phases"] = _best(lambda: K._phases(xr, k, cs, sn), repeats) / SAMPLE_EVERY
-    t["probe pre"] = _best(lambda: K._probe(vr, cs, sn, out, MODES, True), repeats) / SAMPLE_EVERY
-    t["probe post"] = _best(lambda: K._probe(vr, cs, sn, out, MODES, False), repeats) / SAMPLE_EVERY
+    pp = np.empty((2, 2 * K.PROBE_BLOCK))
+    t["phases"] = _best(lambda: K._phases(xr, k, cs, sn, 0, N), repeats) / SAMPLE_EVERY
+    t["probe pre"] = _best(lambda: K._probe(vr, cs, sn, out, MODES, True, 0, N, pp), repeats) / SAMPLE_EVERY
+    t["probe post"] = _best(lambda: K._probe(vr, cs, sn, out, MODES, False, 0, N, pp), repeats) / SAMPLE_EVERY
     xf, vf = x.copy(), v.copy()
     steps = 2 * SAMPLE_EVERY
     rec = np.zeros((1, steps // SAMPLE_EVERY, rec.shape[2]))

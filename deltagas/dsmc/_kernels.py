@@ -558,13 +558,15 @@ def _stream_sort_periodic(xr, vr, xo, vo, cell_of, cnt, off, wsum, dt, length, i
 
 
 @njit(cache=True)
-def _phases(xr, k, cs, sn):
-    for i in range(xr.shape[0]):
+def _phases(xr, k, cs, sn, i0, i1):
+    """(cos, sin) of k x of the particles i0 .. i1 - 1 into cs, sn."""
+    for i in range(i0, i1):
         cs[i] = math.cos(k * xr[i])
         sn[i] = math.sin(k * xr[i])
 
 
-#: Particles per block of :func:`_probe` (their velocities and phase powers stay in L1 over the modes).
+#: Particles per block of :func:`_probe` (their velocities and phase powers stay in L1 over the modes); the
+#: sampled steps of :func:`slab_chunk` probe and collide groups of whole cells of at least this many particles.
 PROBE_BLOCK = 256
 
 
@@ -582,22 +584,26 @@ def _probe_terms(vr, i, d):
 
 
 @njit(cache=True)
-def _probe(vr, cs, sn, out, n_modes, pre):
-    """Fourier sums of the slab record (see the layout above) added into ``out`` (the record of one sample,
-    zeroed by the caller): post-collision quantities, or (``pre``) the fluxes before the collisions.  Modes
-    m >= 1 by powers of the mode-1 phase (cs - i sn).
+def _probe(vr, cs, sn, out, n_modes, pre, i_begin, i_end, pp):
+    """Fourier sums of the slab record (see the layout above) over the particles i_begin .. i_end - 1 added
+    into ``out`` (the record of one sample, zeroed by the caller; the particles of a sample are added in
+    order, in one call or in consecutive ranges): post-collision quantities and the sum of |v|^4, or
+    (``pre``) the fluxes before the collisions.  Modes m >= 1 by powers of the mode-1 phase (cs - i sn).
+    ``pp`` (2, 2 PROBE_BLOCK) is work space.
 
-    The particles are taken in blocks of PROBE_BLOCK, mode after mode within a block, with the sums of the
-    mode held in scalars (registers) over the block: every sum still adds its terms in particle order, the
-    same terms as a plain double loop (particles, then modes) adding into ``out``.  Mode 0 (phase 1) adds the
-    weights themselves (w * 1 = w); its imaginary parts, sums of w * 0 = +-0 from +0, stay +0 untouched."""
-    N, d = vr.shape
+    The particles are taken in blocks of PROBE_BLOCK (the last block of the range up to twice that), mode
+    after mode within a block, with the sums of the mode held in scalars (registers) over the block: every
+    sum still adds its terms in particle order, the same terms as a plain double loop (particles, then
+    modes) adding into ``out``.  Mode 0 (phase 1) adds the weights themselves (w * 1 = w); its imaginary
+    parts, sums of w * 0 = +-0 from +0, stay +0 untouched."""
+    d = vr.shape[1]
     per = 4 * d + 7
-    ppr = np.empty(PROBE_BLOCK)  # the phase power of the current mode, per particle of the block
-    ppi = np.empty(PROBE_BLOCK)
-    v4 = 0.0
-    for i0 in range(0, N, PROBE_BLOCK):
-        nb = min(PROBE_BLOCK, N - i0)
+    ppr = pp[0]  # the phase power of the current mode, per particle of the block
+    ppi = pp[1]
+    v4 = out[SLAB_SUM_V4]
+    i0 = i_begin
+    while i0 < i_end:
+        nb = i_end - i0 if i_end - i0 < 2 * PROBE_BLOCK else PROBE_BLOCK
         for q in range(nb):
             ppr[q] = 1.0
             ppi[q] = 0.0
@@ -678,6 +684,7 @@ def _probe(vr, cs, sn, out, n_modes, pre):
                     out[b + 6], out[b + 7] = vzr, vzi
                 out[b + 2 * (d + 1)], out[b + 2 * (d + 1) + 1] = er, ei
                 out[b + 2 * (4 * d + 6)], out[b + 2 * (4 * d + 6) + 1] = e2r, e2i
+        i0 += nb
     if not pre:
         out[SLAB_SUM_V4] = v4
 
@@ -699,13 +706,14 @@ def _cell_bound(vr, start, n_c, wsum):
 
 
 @njit(cache=True)
-def _collide_cells(vr, vflat, xr, off, wsum, n_cells, pair_rate, dt, alpha, delta, seed, tag_a, step, bi, bj, bu,
-                   acc, k, dx, cph, tacc, cache_bytes):
-    """The collisions of one step, cell after cell (cell c holds vr[off[c]:off[c + 1]], the sum of its
-    velocities is wsum[c]): :func:`collide_group` with the cell's mean velocity and exact speed bound, Bird's pair rate, the group key = cell, and the
+def _collide_cells(vr, vflat, xr, off, wsum, c_begin, c_end, pair_rate, dt, alpha, delta, seed, tag_a, step, bi,
+                   bj, bu, acc, k, dx, cph, tacc, cache_bytes):
+    """The collisions of one step in the cells c_begin .. c_end - 1, cell after cell (cell c holds
+    vr[off[c]:off[c + 1]], the sum of its velocities is wsum[c]): :func:`collide_group` with the cell's mean velocity and exact speed bound, Bird's pair rate, the group key = cell, and the
     Fourier book-keeping (``k`` != 0) about the cell centre (c + 1/2) dx with the phases cph[c]."""
     d = vr.shape[1]
-    for c in range(n_cells):
+    n_cells = off.shape[0] - 1
+    for c in range(c_begin, c_end):
         start = off[c]
         n_c = off[c + 1] - start
         if k != 0.0 and c + 1 < n_cells:  # the positions of the next cell (read by the book-keeping only)
@@ -754,6 +762,7 @@ def slab_chunk(x, v, xb, vb, seed, step0, n_steps, sample_every, replica0, alpha
         wsum = np.empty((n_cells, d))
         cs = np.empty(N)
         sn = np.empty(N)
+        pp = np.empty((2, 2 * PROBE_BLOCK))
         bi = np.empty(batch, np.int64)
         bj = np.empty(batch, np.int64)
         bu = np.empty(3 * batch)
@@ -769,19 +778,30 @@ def slab_chunk(x, v, xb, vb, seed, step0, n_steps, sample_every, replica0, alpha
             swapped = not swapped
             vflat = vr.reshape(N * d)
             sampling = (step + 1) % sample_every == 0
+            for a in range(N_ACC):
+                acc[a] = 0.0
             if sampling:
                 out = rec[r, (s + 1) // sample_every - 1]
                 out[:] = 0.0
-                _phases(xr, k, cs, sn)  # collisions do not move particles: reused after them
-                _probe(vr, cs, sn, out, n_modes, True)
-            for a in range(N_ACC):
-                acc[a] = 0.0
-            _collide_cells(vr, vflat, xr, off, wsum, n_cells, pair_rate, dt, alpha, delta, seed, tag_a, step, bi,
-                           bj, bu, acc, k, dx, cph, tacc, cache_bytes)
+                # groups of whole cells, in order: probe (before), collide, probe (after) while the group is in
+                # cache (the collisions of a cell touch no other cell; every sum still runs in particle order)
+                c0 = 0
+                while c0 < n_cells:
+                    c1 = c0 + 1
+                    while c1 < n_cells and off[c1] - off[c0] < PROBE_BLOCK:
+                        c1 += 1
+                    _phases(xr, k, cs, sn, off[c0], off[c1])  # collisions do not move particles: reused after them
+                    _probe(vr, cs, sn, out, n_modes, True, off[c0], off[c1], pp)
+                    _collide_cells(vr, vflat, xr, off, wsum, c0, c1, pair_rate, dt, alpha, delta, seed, tag_a, step,
+                                   bi, bj, bu, acc, k, dx, cph, tacc, cache_bytes)
+                    _probe(vr, cs, sn, out, n_modes, False, off[c0], off[c1], pp)
+                    c0 = c1
+            else:
+                _collide_cells(vr, vflat, xr, off, wsum, 0, n_cells, pair_rate, dt, alpha, delta, seed, tag_a, step,
+                               bi, bj, bu, acc, k, dx, cph, tacc, cache_bytes)
             for a in range(N_ACC):
                 acc_sample[a] += acc[a]
             if sampling:
-                _probe(vr, cs, sn, out, n_modes, False)
                 per = 4 * d + 7
                 for m in range(n_modes + 1):
                     o = SLAB_NSCALAR + 2 * (per * m + 3 * d + 4)

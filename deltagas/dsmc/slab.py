@@ -527,10 +527,11 @@ class SlabDSMC:
         rec = np.zeros((self.replicas, 1, self._width))
         cs = np.empty(self.n)
         sn = np.empty(self.n)
+        pp = np.empty((2, 2 * K.PROBE_BLOCK))
         for r in range(self.replicas):
-            K._phases(self.x[r], self.k, cs, sn)
-            K._probe(self.v[r], cs, sn, rec[r, 0], self.modes, True)
-            K._probe(self.v[r], cs, sn, rec[r, 0], self.modes, False)
+            K._phases(self.x[r], self.k, cs, sn, 0, self.n)
+            K._probe(self.v[r], cs, sn, rec[r, 0], self.modes, True, 0, self.n, pp)
+            K._probe(self.v[r], cs, sn, rec[r, 0], self.modes, False, 0, self.n, pp)
         return self.samples(rec, self.step * self.dt - self.per * self.dt)
 
     def samples(self, rec, t0=0.0) -> SlabSamples:
