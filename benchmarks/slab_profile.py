@@ -50,7 +50,7 @@ def _bounds(vr, off, wsum, n_cells):
     s = 0.0
     for c in range(n_cells):
         if off[c + 1] - off[c] >= 2:
-            wx, wy, wz, smax = K._cell_bound(vr, off[c], off[c + 1] - off[c], wsum[c])
+            wx, wy, wz, smax = K._cell_bound(vr, off[c], off[c + 1] - off[c], wsum, c)
             s += wx + smax
     return s
 

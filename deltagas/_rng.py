@@ -36,12 +36,23 @@ def mix64(z):
 
 
 @njit(cache=True, inline="always")
-def hash4(seed, a, b, c):
-    """uint64 hash of four non-negative integer key words."""
+def hash3_prefix(seed, a, b):
+    """The state of :func:`hash4` after its first three key words (hoisted out of loops over the fourth)."""
     h = mix64(np.uint64(seed) + _GOLDEN)
     h = mix64(h ^ (np.uint64(a) + _GOLDEN))
-    h = mix64(h ^ (np.uint64(b) + _GOLDEN))
+    return mix64(h ^ (np.uint64(b) + _GOLDEN))
+
+
+@njit(cache=True, inline="always")
+def hash4_tail(h, c):
+    """hash4(seed, a, b, c) from h = hash3_prefix(seed, a, b)."""
     return mix64(h ^ (np.uint64(c) + _GOLDEN))
+
+
+@njit(cache=True, inline="always")
+def hash4(seed, a, b, c):
+    """uint64 hash of four non-negative integer key words."""
+    return hash4_tail(hash3_prefix(seed, a, b), c)
 
 
 @njit(cache=True, inline="always")

@@ -44,7 +44,7 @@ from numba import njit, prange
 
 from .. import config
 from .._prefetch import prefetch as _prefetch
-from .._rng import hash4, mix64, normal_pair
+from .._rng import hash3_prefix, hash4, hash4_tail, mix64, normal_pair
 
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 _S11 = np.uint64(11)
@@ -247,12 +247,20 @@ def collide_group(v, vflat, start, count, dim, wx, wy, wz, smax, pair_rate, dt, 
 
     Returns the final bound s_max.
     """
+    return collide_keyed(v, vflat, start, count, dim, wx, wy, wz, smax, pair_rate, dt, alpha, delta,
+                         hash4(seed, tag_a + TAG_PAIRS, step, group), hash4(seed, tag_a + TAG_SIGMA, step, group),
+                         hash4(seed, tag_a + TAG_ROUND, step, group), bi, bj, bu, acc, xr, kwave, xc, cph, tacc,
+                         cache_bytes)
+
+
+@njit(cache=True)
+def collide_keyed(v, vflat, start, count, dim, wx, wy, wz, smax, pair_rate, dt, alpha, delta, base_p, base_s, base_r,
+                  bi, bj, bu, acc, xr, kwave, xc, cph, tacc, cache_bytes):
+    """:func:`collide_group` with the keys of its three random streams (pairs, collision vectors, rounding)
+    given: hash4(seed, tag_a + TAG_PAIRS / TAG_SIGMA / TAG_ROUND, step, group)."""
     if count < 2 or dt <= 0.0 or smax <= 0.0:
         return smax
     batch = bi.shape[0]
-    base_p = hash4(seed, tag_a + TAG_PAIRS, step, group)
-    base_s = hash4(seed, tag_a + TAG_SIGMA, step, group)
-    base_r = hash4(seed, tag_a + TAG_ROUND, step, group)
     npair_rate = 0.5 * count * (count - 1) * pair_rate
     gmax = 2.0 * smax
     rate = npair_rate * gmax  # candidates per unit time
@@ -689,14 +697,15 @@ def _probe(vr, cs, sn, out, n_modes, pre, i_begin, i_end, pp):
         out[SLAB_SUM_V4] = v4
 
 
-@njit(cache=True)
-def _cell_bound(vr, start, n_c, wsum):
-    """Mean velocity (wx, wy, wz) of the particles vr[start:start + n_c] (``wsum``: the sum of their velocities)
-    and the exact bound of their speeds about it, max |v_i - w| (1 + 1e-12)."""
+@njit(cache=True, inline="always")
+def _cell_bound(vr, start, n_c, wsum, c):
+    """Mean velocity (wx, wy, wz) of the particles vr[start:start + n_c] of cell c (wsum[c]: the sum of their
+    velocities) and the exact bound of their speeds about it, max |v_i - w| (1 + 1e-12).  (Inlined, and no
+    view of wsum: a call per cell costs a third of the collision stage at 40 particles per cell.)"""
     d = vr.shape[1]
-    wx = wsum[0] / n_c
-    wy = wsum[1] / n_c
-    wz = wsum[2] / n_c if d == 3 else 0.0
+    wx = wsum[c, 0] / n_c
+    wy = wsum[c, 1] / n_c
+    wz = wsum[c, 2] / n_c if d == 3 else 0.0
     q_max = 0.0
     for i in range(start, start + n_c):
         q = _speed2(vr, i, d, wx, wy, wz)
@@ -713,6 +722,9 @@ def _collide_cells(vr, vflat, xr, off, wsum, c_begin, c_end, pair_rate, dt, alph
     Fourier book-keeping (``k`` != 0) about the cell centre (c + 1/2) dx with the phases cph[c]."""
     d = vr.shape[1]
     n_cells = off.shape[0] - 1
+    pre_p = hash3_prefix(seed, tag_a + TAG_PAIRS, step)  # the keys of cell c: hash4(seed, tag, step, c)
+    pre_s = hash3_prefix(seed, tag_a + TAG_SIGMA, step)
+    pre_r = hash3_prefix(seed, tag_a + TAG_ROUND, step)
     for c in range(c_begin, c_end):
         start = off[c]
         n_c = off[c + 1] - start
@@ -721,9 +733,10 @@ def _collide_cells(vr, vflat, xr, off, wsum, c_begin, c_end, pair_rate, dt, alph
                 _prefetch(xr, i)
         if n_c < 2:
             continue
-        wx, wy, wz, smax = _cell_bound(vr, start, n_c, wsum[c])
-        collide_group(vr, vflat, start, n_c, d, wx, wy, wz, smax, pair_rate, dt, alpha, delta, seed, tag_a, step,
-                      c, bi, bj, bu, acc, xr, k, (c + 0.5) * dx, cph[c], tacc, cache_bytes)
+        wx, wy, wz, smax = _cell_bound(vr, start, n_c, wsum, c)
+        collide_keyed(vr, vflat, start, n_c, d, wx, wy, wz, smax, pair_rate, dt, alpha, delta, hash4_tail(pre_p, c),
+                      hash4_tail(pre_s, c), hash4_tail(pre_r, c), bi, bj, bu, acc, xr, k, (c + 0.5) * dx, cph[c], tacc,
+                      cache_bytes)
 
 
 @njit(cache=True, parallel=True)
