@@ -591,6 +591,12 @@ def _probe_terms(vr, i, d):
     return vx, vy, vz, q, q * 0.5
 
 
+@njit(cache=True, inline="always")
+def _add_phased(sr, si, w, pr, pim):
+    """(sr, si) + w (pr, pim): a weight added to a complex Fourier sum."""
+    return sr + w * pr, si + w * pim
+
+
 @njit(cache=True)
 def _probe(vr, cs, sn, out, n_modes, pre, i_begin, i_end, pp):
     """Fourier sums of the slab record (see the layout above) over the particles i_begin .. i_end - 1 added
@@ -654,34 +660,20 @@ def _probe(vr, cs, sn, out, n_modes, pre, i_begin, i_end, pp):
                     ppr[q] = pr
                     ppi[q] = pim
                     vx, vy, vz, v2, e = _probe_terms(vr, i, d)
-                    w = vx * vx
-                    fxr += w * pr
-                    fxi += w * pim
-                    w = vx * vy
-                    fyr += w * pr
-                    fyi += w * pim
+                    fxr, fxi = _add_phased(fxr, fxi, vx * vx, pr, pim)
+                    fyr, fyi = _add_phased(fyr, fyi, vx * vy, pr, pim)
                     if d == 3:
-                        w = vx * vz
-                        fzr += w * pr
-                        fzi += w * pim
-                    w = e * vx
-                    fer += w * pr
-                    fei += w * pim
+                        fzr, fzi = _add_phased(fzr, fzi, vx * vz, pr, pim)
+                    fer, fei = _add_phased(fer, fei, e * vx, pr, pim)
                     if not pre:
                         nr += pr
                         ni += pim
-                        vxr += vx * pr
-                        vxi += vx * pim
-                        vyr += vy * pr
-                        vyi += vy * pim
+                        vxr, vxi = _add_phased(vxr, vxi, vx, pr, pim)
+                        vyr, vyi = _add_phased(vyr, vyi, vy, pr, pim)
                         if d == 3:
-                            vzr += vz * pr
-                            vzi += vz * pim
-                        er += e * pr
-                        ei += e * pim
-                        w = e * e
-                        e2r += w * pr
-                        e2i += w * pim
+                            vzr, vzi = _add_phased(vzr, vzi, vz, pr, pim)
+                        er, ei = _add_phased(er, ei, e, pr, pim)
+                        e2r, e2i = _add_phased(e2r, e2i, e * e, pr, pim)
             out[o], out[o + 1], out[o + 2], out[o + 3] = fxr, fxi, fyr, fyi
             if d == 3:
                 out[o + 4], out[o + 5] = fzr, fzi
