@@ -788,22 +788,23 @@ def slab_chunk(x, v, xb, vb, seed, step0, n_steps, sample_every, replica0, alpha
             if sampling:
                 out = rec[r, (s + 1) // sample_every - 1]
                 out[:] = 0.0
-                # groups of whole cells, in order: probe (before), collide, probe (after) while the group is in
-                # cache (the collisions of a cell touch no other cell; every sum still runs in particle order)
-                c0 = 0
-                while c0 < n_cells:
+            # sampled steps: groups of whole cells, in order: probe (before), collide, probe (after) while the
+            # group is in cache (the collisions of a cell touch no other cell; every sum still runs in particle
+            # order); other steps: one group of all cells
+            c0 = 0
+            while c0 < n_cells:
+                c1 = n_cells
+                if sampling:
                     c1 = c0 + 1
                     while c1 < n_cells and off[c1] - off[c0] < PROBE_BLOCK:
                         c1 += 1
                     _phases(xr, k, cs, sn, off[c0], off[c1])  # collisions do not move particles: reused after them
                     _probe(vr, cs, sn, out, n_modes, True, off[c0], off[c1], pp)
-                    _collide_cells(vr, vflat, xr, off, wsum, c0, c1, pair_rate, dt, alpha, delta, seed, tag_a, step,
-                                   bi, bj, bu, acc, k, dx, cph, tacc, cache_bytes)
+                _collide_cells(vr, vflat, xr, off, wsum, c0, c1, pair_rate, dt, alpha, delta, seed, tag_a, step, bi,
+                               bj, bu, acc, k, dx, cph, tacc, cache_bytes)
+                if sampling:
                     _probe(vr, cs, sn, out, n_modes, False, off[c0], off[c1], pp)
-                    c0 = c1
-            else:
-                _collide_cells(vr, vflat, xr, off, wsum, 0, n_cells, pair_rate, dt, alpha, delta, seed, tag_a, step,
-                               bi, bj, bu, acc, k, dx, cph, tacc, cache_bytes)
+                c0 = c1
             for a in range(N_ACC):
                 acc_sample[a] += acc[a]
             if sampling:
