@@ -44,7 +44,7 @@ from numba import njit, prange
 
 from .. import config
 from .._prefetch import prefetch as _prefetch
-from .._rng import hash4, mix64, normal_pair
+from .._rng import hash3_prefix, hash4, hash4_tail, mix64, normal_pair
 
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 _S11 = np.uint64(11)
@@ -168,8 +168,9 @@ def small_phase(t):
 
 
 @njit(cache=True, inline="always")
-def transfer(v, i, j, dim, kick, sx, sy, sz, xr, kwave, xc, cph, tacc):
-    """Fourier book-keeping of one collision (after :func:`collide_pair` with its ``kick``).
+def transfer(v, i, j, dim, kick, sx, sy, sz, ci, si, cj, sj, cph, tacc):
+    """Fourier book-keeping of one collision (after :func:`collide_pair` with its ``kick``); (ci, si) and
+    (cj, sj) are the (cos, sin) of kwave (x - xc) of the partners (:func:`small_phase`, xc the cell centre).
 
     With phi(x) = exp(-i m kwave x) for the modes m = 0 .. M, the collision changes the Fourier sums of the
     momentum by dv_i (phi_i - phi_j) (dv_j = -dv_i) and of the kinetic energy (per unit mass) by
@@ -190,8 +191,6 @@ def transfer(v, i, j, dim, kick, sx, sy, sz, xr, kwave, xc, cph, tacc):
     half_d = 0.5 * (de_i - de_j)
     half_s = 0.5 * (de_i + de_j)
     tacc[0, dim + 1, 0] += de_i + de_j
-    ci, si = small_phase(kwave * (xr[i] - xc))
-    cj, sj = small_phase(kwave * (xr[j] - xc))
     pir, pii, pjr, pji = 1.0, 0.0, 1.0, 0.0
     for m in range(1, tacc.shape[0]):
         # (p)(c - i s): the m-th power of exp(-i kwave (x - xc))
@@ -248,12 +247,20 @@ def collide_group(v, vflat, start, count, dim, wx, wy, wz, smax, pair_rate, dt, 
 
     Returns the final bound s_max.
     """
+    return collide_keyed(v, vflat, start, count, dim, wx, wy, wz, smax, pair_rate, dt, alpha, delta,
+                         hash4(seed, tag_a + TAG_PAIRS, step, group), hash4(seed, tag_a + TAG_SIGMA, step, group),
+                         hash4(seed, tag_a + TAG_ROUND, step, group), bi, bj, bu, acc, xr, kwave, xc, cph, tacc,
+                         cache_bytes)
+
+
+@njit(cache=True)
+def collide_keyed(v, vflat, start, count, dim, wx, wy, wz, smax, pair_rate, dt, alpha, delta, base_p, base_s, base_r,
+                  bi, bj, bu, acc, xr, kwave, xc, cph, tacc, cache_bytes):
+    """:func:`collide_group` with the keys of its three random streams (pairs, collision vectors, rounding)
+    given: hash4(seed, tag_a + TAG_PAIRS / TAG_SIGMA / TAG_ROUND, step, group)."""
     if count < 2 or dt <= 0.0 or smax <= 0.0:
         return smax
     batch = bi.shape[0]
-    base_p = hash4(seed, tag_a + TAG_PAIRS, step, group)
-    base_s = hash4(seed, tag_a + TAG_SIGMA, step, group)
-    base_r = hash4(seed, tag_a + TAG_ROUND, step, group)
     npair_rate = 0.5 * count * (count - 1) * pair_rate
     gmax = 2.0 * smax
     rate = npair_rate * gmax  # candidates per unit time
@@ -311,11 +318,15 @@ def collide_group(v, vflat, start, count, dim, wx, wy, wz, smax, pair_rate, dt, 
             u = bu[3 * q + 2] * gmax
             if u * u >= g2:  # reject with probability 1 - |g| / g_max
                 continue
+            ci, si, cj, sj = 1.0, 0.0, 1.0, 0.0
+            if kwave != 0.0:  # the phases first: their latency hides behind the collision
+                ci, si = small_phase(kwave * (xr[i] - xc))
+                cj, sj = small_phase(kwave * (xr[j] - xc))
             g = math.sqrt(g2)
             sx, sy, sz = sample_sigma_hat(gx, gy, gz, g, dim, base_s, SIGMA_COUNTERS * (c + q))
             gn = collide_pair(v, i, j, dim, sx, sy, sz, alpha, delta)
             if kwave != 0.0:
-                transfer(v, i, j, dim, -0.5 * (1.0 + alpha) * gn + delta, sx, sy, sz, xr, kwave, xc, cph, tacc)
+                transfer(v, i, j, dim, -0.5 * (1.0 + alpha) * gn + delta, sx, sy, sz, ci, si, cj, sj, cph, tacc)
             acc[ACC_NCOLL] += 1.0
             acc[ACC_SUM_GN] -= gn
             acc[ACC_SUM_GN2] += gn * gn
@@ -514,18 +525,24 @@ def _cell_of(x, inv_dx, n_cells):
 
 
 @njit(cache=True)
-def _stream_sort_periodic(xr, vr, xo, vo, cell_of, cnt, off, dt, length, inv_dx, n_cells):
+def _stream_sort_periodic(xr, vr, xo, vo, cell_of, cnt, off, wsum, dt, length, inv_dx, n_cells):
     """Free streaming x += v_x dt in the periodic box [0, length) and a stable counting sort of the particles
-    by slab into (xo, vo); off[c] is then the first particle of cell c.  (The geometry of the box lives here:
-    walls or a second resolved direction change this function and the cell index.)"""
+    by slab into (xo, vo); off[c] is then the first particle of cell c and wsum[c] the sum of its velocities
+    (added in the cell's order, as a loop over the sorted cell would add them).  (The geometry of the box
+    lives here: walls or a second resolved direction change this function and the cell index.)
+
+    ``cell_of`` (int32, N) is work space.  The position is wrapped by x - length floor(x / length) (then x >=
+    length is folded back); inside (0, length (1 - 2^-50)) that is x itself, taken without the division."""
     N, d = vr.shape
+    inside = length * (1.0 - 2.0 ** -50)  # 0 < x < inside: x / length rounds below 1, floor 0, x unchanged
     for c in range(n_cells + 1):
         cnt[c] = 0
     for i in range(N):
         xi = xr[i] + vr[i, 0] * dt
-        xi -= length * math.floor(xi / length)
-        if xi >= length:
-            xi -= length
+        if not (0.0 < xi < inside):
+            xi -= length * math.floor(xi / length)
+            if xi >= length:
+                xi -= length
         xr[i] = xi
         c = _cell_of(xi, inv_dx, n_cells)
         cell_of[i] = c
@@ -535,76 +552,183 @@ def _stream_sort_periodic(xr, vr, xo, vo, cell_of, cnt, off, dt, length, inv_dx,
         off[c + 1] = off[c] + cnt[c]
     for c in range(n_cells):
         cnt[c] = off[c]
+        for a in range(d):
+            wsum[c, a] = 0.0
     for i in range(N):
         c = cell_of[i]
         p = cnt[c]
         cnt[c] = p + 1
         xo[p] = xr[i]
         for a in range(d):
-            vo[p, a] = vr[i, a]
+            w = vr[i, a]
+            vo[p, a] = w
+            wsum[c, a] += w
 
 
 @njit(cache=True)
-def _phases(xr, k, cs, sn):
-    for i in range(xr.shape[0]):
+def _phases(xr, k, cs, sn, i0, i1):
+    """(cos, sin) of k x of the particles i0 .. i1 - 1 into cs, sn."""
+    for i in range(i0, i1):
         cs[i] = math.cos(k * xr[i])
         sn[i] = math.sin(k * xr[i])
 
 
+#: Particles per block of :func:`_probe` (their velocities and phase powers stay in L1 over the modes); the
+#: sampled steps of :func:`slab_chunk` probe and collide groups of whole cells of at least this many particles.
+PROBE_BLOCK = 256
+
+
+@njit(cache=True, inline="always")
+def _probe_terms(vr, i, d):
+    """v_x, v_y, v_z (0 in d = 2), |v|^2 and e = |v|^2 / 2 of particle i."""
+    vx = vr[i, 0]
+    vy = vr[i, 1]
+    vz = vr[i, 2] if d == 3 else 0.0
+    q = vx * vx
+    q += vy * vy
+    if d == 3:
+        q += vz * vz
+    return vx, vy, vz, q, q * 0.5
+
+
+@njit(cache=True, inline="always")
+def _add_phased(sr, si, w, pr, pim):
+    """(sr, si) + w (pr, pim): a weight added to a complex Fourier sum."""
+    return sr + w * pr, si + w * pim
+
+
 @njit(cache=True)
-def _probe(vr, cs, sn, out, n_modes, pre):
-    """Fourier sums of the slab record (see the layout above) into ``out`` (the record of one sample):
-    post-collision quantities, or (``pre``) the fluxes before the collisions.  Modes m >= 2 by powers of the
-    mode-1 phase."""
-    N, d = vr.shape
+def _probe(vr, cs, sn, out, n_modes, pre, i_begin, i_end, pp):
+    """Fourier sums of the slab record (see the layout above) over the particles i_begin .. i_end - 1 added
+    into ``out`` (the record of one sample, zeroed by the caller; the particles of a sample are added in
+    order, in one call or in consecutive ranges): post-collision quantities and the sum of |v|^4, or
+    (``pre``) the fluxes before the collisions.  Modes m >= 1 by powers of the mode-1 phase (cs - i sn).
+    ``pp`` (2, 2 PROBE_BLOCK) is work space.
+
+    The particles are taken in blocks of PROBE_BLOCK (the last block of the range up to twice that), mode
+    after mode within a block, with the sums of the mode held in scalars (registers) over the block: every
+    sum still adds its terms in particle order, the same terms as a plain double loop (particles, then
+    modes) adding into ``out``.  Mode 0 (phase 1) adds the weights themselves (w * 1 = w); its imaginary
+    parts, sums of w * 0 = +-0 from +0, stay +0 untouched."""
+    d = vr.shape[1]
     per = 4 * d + 7
-    base0 = SLAB_NSCALAR
-    q_pre = 2 * d + 3
-    v4 = 0.0
-    for i in range(N):
-        vx = vr[i, 0]
-        e = vx * vx
-        for a in range(1, d):
-            e += vr[i, a] * vr[i, a]
-        if not pre:
-            v4 += e * e
-        e *= 0.5
-        pr, pim = 1.0, 0.0
+    ppr = pp[0]  # the phase power of the current mode, per particle of the block
+    ppi = pp[1]
+    v4 = out[SLAB_SUM_V4]
+    i0 = i_begin
+    while i0 < i_end:
+        nb = i_end - i0 if i_end - i0 < 2 * PROBE_BLOCK else PROBE_BLOCK
+        for q in range(nb):
+            ppr[q] = 1.0
+            ppi[q] = 0.0
         for m in range(n_modes + 1):
-            if m > 0:  # (p)(cs - i sn)
-                pr, pim = pr * cs[i] + pim * sn[i], pim * cs[i] - pr * sn[i]
-            b = base0 + 2 * per * m
-            if pre:
-                o = b + 2 * q_pre
-                for a in range(d):
-                    w = vx * vr[i, a]
-                    out[o + 2 * a] += w * pr
-                    out[o + 2 * a + 1] += w * pim
-                w = e * vx
-                out[o + 2 * d] += w * pr
-                out[o + 2 * d + 1] += w * pim
+            b = SLAB_NSCALAR + 2 * per * m
+            o = b + 2 * (2 * d + 3) if pre else b + 2 * (d + 2)  # the flux sums v_x v_a, e v_x
+            fxr, fxi, fyr, fyi = out[o], out[o + 1], out[o + 2], out[o + 3]
+            fzr = out[o + 4] if d == 3 else 0.0
+            fzi = out[o + 5] if d == 3 else 0.0
+            fer, fei = out[o + 2 * d], out[o + 2 * d + 1]
+            nr, ni, vxr, vxi, vyr, vyi, vzr, vzi, er, ei, e2r, e2i = (0.0,) * 12
+            if not pre:
+                nr, ni, vxr, vxi, vyr, vyi = out[b], out[b + 1], out[b + 2], out[b + 3], out[b + 4], out[b + 5]
+                vzr = out[b + 6] if d == 3 else 0.0
+                vzi = out[b + 7] if d == 3 else 0.0
+                er, ei = out[b + 2 * (d + 1)], out[b + 2 * (d + 1) + 1]
+                e2r, e2i = out[b + 2 * (4 * d + 6)], out[b + 2 * (4 * d + 6) + 1]
+            if m == 0:
+                for i in range(i0, i0 + nb):
+                    vx, vy, vz, v2, e = _probe_terms(vr, i, d)
+                    fxr += vx * vx
+                    fyr += vx * vy
+                    if d == 3:
+                        fzr += vx * vz
+                    fer += e * vx
+                    if not pre:
+                        v4 += v2 * v2
+                        nr += 1.0
+                        vxr += vx
+                        vyr += vy
+                        if d == 3:
+                            vzr += vz
+                        er += e
+                        e2r += e * e
             else:
-                out[b] += pr
-                out[b + 1] += pim
-                for a in range(d):
-                    w = vr[i, a]
-                    out[b + 2 + 2 * a] += w * pr
-                    out[b + 3 + 2 * a] += w * pim
-                out[b + 2 * (d + 1)] += e * pr
-                out[b + 2 * (d + 1) + 1] += e * pim
-                o = b + 2 * (d + 2)
-                for a in range(d):
-                    w = vx * vr[i, a]
-                    out[o + 2 * a] += w * pr
-                    out[o + 2 * a + 1] += w * pim
-                w = e * vx
-                out[o + 2 * d] += w * pr
-                out[o + 2 * d + 1] += w * pim
-                w = e * e
-                out[b + 2 * (4 * d + 6)] += w * pr
-                out[b + 2 * (4 * d + 6) + 1] += w * pim
+                for q in range(nb):
+                    i = i0 + q
+                    # (p)(cs - i sn)
+                    pr, pim = ppr[q] * cs[i] + ppi[q] * sn[i], ppi[q] * cs[i] - ppr[q] * sn[i]
+                    ppr[q] = pr
+                    ppi[q] = pim
+                    vx, vy, vz, v2, e = _probe_terms(vr, i, d)
+                    fxr, fxi = _add_phased(fxr, fxi, vx * vx, pr, pim)
+                    fyr, fyi = _add_phased(fyr, fyi, vx * vy, pr, pim)
+                    if d == 3:
+                        fzr, fzi = _add_phased(fzr, fzi, vx * vz, pr, pim)
+                    fer, fei = _add_phased(fer, fei, e * vx, pr, pim)
+                    if not pre:
+                        nr += pr
+                        ni += pim
+                        vxr, vxi = _add_phased(vxr, vxi, vx, pr, pim)
+                        vyr, vyi = _add_phased(vyr, vyi, vy, pr, pim)
+                        if d == 3:
+                            vzr, vzi = _add_phased(vzr, vzi, vz, pr, pim)
+                        er, ei = _add_phased(er, ei, e, pr, pim)
+                        e2r, e2i = _add_phased(e2r, e2i, e * e, pr, pim)
+            out[o], out[o + 1], out[o + 2], out[o + 3] = fxr, fxi, fyr, fyi
+            if d == 3:
+                out[o + 4], out[o + 5] = fzr, fzi
+            out[o + 2 * d], out[o + 2 * d + 1] = fer, fei
+            if not pre:
+                out[b], out[b + 1], out[b + 2], out[b + 3], out[b + 4], out[b + 5] = nr, ni, vxr, vxi, vyr, vyi
+                if d == 3:
+                    out[b + 6], out[b + 7] = vzr, vzi
+                out[b + 2 * (d + 1)], out[b + 2 * (d + 1) + 1] = er, ei
+                out[b + 2 * (4 * d + 6)], out[b + 2 * (4 * d + 6) + 1] = e2r, e2i
+        i0 += nb
     if not pre:
         out[SLAB_SUM_V4] = v4
+
+
+@njit(cache=True, inline="always")
+def _cell_bound(vr, start, n_c, wsum, c):
+    """Mean velocity (wx, wy, wz) of the particles vr[start:start + n_c] of cell c (wsum[c]: the sum of their
+    velocities) and the exact bound of their speeds about it, max |v_i - w| (1 + 1e-12).  (Inlined, and no
+    view of wsum: a call per cell costs a third of the collision stage at 40 particles per cell.)"""
+    d = vr.shape[1]
+    wx = wsum[c, 0] / n_c
+    wy = wsum[c, 1] / n_c
+    wz = wsum[c, 2] / n_c if d == 3 else 0.0
+    q_max = 0.0
+    for i in range(start, start + n_c):
+        q = _speed2(vr, i, d, wx, wy, wz)
+        if q > q_max:
+            q_max = q
+    return wx, wy, wz, math.sqrt(q_max) * (1.0 + 1e-12)
+
+
+@njit(cache=True)
+def _collide_cells(vr, vflat, xr, off, wsum, c_begin, c_end, pair_rate, dt, alpha, delta, seed, tag_a, step, bi,
+                   bj, bu, acc, k, dx, cph, tacc, cache_bytes):
+    """The collisions of one step in the cells c_begin .. c_end - 1, cell after cell (cell c holds
+    vr[off[c]:off[c + 1]], the sum of its velocities is wsum[c]): :func:`collide_group` with the cell's mean velocity and exact speed bound, Bird's pair rate, the group key = cell, and the
+    Fourier book-keeping (``k`` != 0) about the cell centre (c + 1/2) dx with the phases cph[c]."""
+    d = vr.shape[1]
+    n_cells = off.shape[0] - 1
+    pre_p = hash3_prefix(seed, tag_a + TAG_PAIRS, step)  # the keys of cell c: hash4(seed, tag, step, c)
+    pre_s = hash3_prefix(seed, tag_a + TAG_SIGMA, step)
+    pre_r = hash3_prefix(seed, tag_a + TAG_ROUND, step)
+    for c in range(c_begin, c_end):
+        start = off[c]
+        n_c = off[c + 1] - start
+        if k != 0.0 and c + 1 < n_cells:  # the positions of the next cell (read by the book-keeping only)
+            for i in range(off[c + 1], off[c + 2], 8):
+                _prefetch(xr, i)
+        if n_c < 2:
+            continue
+        wx, wy, wz, smax = _cell_bound(vr, start, n_c, wsum, c)
+        collide_keyed(vr, vflat, start, n_c, d, wx, wy, wz, smax, pair_rate, dt, alpha, delta, hash4_tail(pre_p, c),
+                      hash4_tail(pre_s, c), hash4_tail(pre_r, c), bi, bj, bu, acc, xr, k, (c + 0.5) * dx, cph[c], tacc,
+                      cache_bytes)
 
 
 @njit(cache=True, parallel=True)
@@ -639,9 +763,11 @@ def slab_chunk(x, v, xb, vb, seed, step0, n_steps, sample_every, replica0, alpha
         swapped = False
         cnt = np.zeros(n_cells + 1, np.int64)
         off = np.zeros(n_cells + 1, np.int64)
-        cell_of = np.empty(N, np.int64)
+        cell_of = np.empty(N, np.int32)
+        wsum = np.empty((n_cells, d))
         cs = np.empty(N)
         sn = np.empty(N)
+        pp = np.empty((2, 2 * PROBE_BLOCK))
         bi = np.empty(batch, np.int64)
         bj = np.empty(batch, np.int64)
         bu = np.empty(3 * batch)
@@ -651,47 +777,37 @@ def slab_chunk(x, v, xb, vb, seed, step0, n_steps, sample_every, replica0, alpha
         tag_a = TAG_STRIDE * (replica0 + r)
         for s in range(n_steps):
             step = step0 + s
-            _stream_sort_periodic(xr, vr, xo, vo, cell_of, cnt, off, dt, length, inv_dx, n_cells)
+            _stream_sort_periodic(xr, vr, xo, vo, cell_of, cnt, off, wsum, dt, length, inv_dx, n_cells)
             xr, xo = xo, xr
             vr, vo = vo, vr
             swapped = not swapped
             vflat = vr.reshape(N * d)
             sampling = (step + 1) % sample_every == 0
+            for a in range(N_ACC):
+                acc[a] = 0.0
             if sampling:
                 out = rec[r, (s + 1) // sample_every - 1]
                 out[:] = 0.0
-                _phases(xr, k, cs, sn)  # collisions do not move particles: reused after them
-                _probe(vr, cs, sn, out, n_modes, True)
-            for a in range(N_ACC):
-                acc[a] = 0.0
-            for c in range(n_cells):
-                start = off[c]
-                n_c = off[c + 1] - start
-                if n_c < 2:
-                    continue
-                wx = 0.0
-                wy = 0.0
-                wz = 0.0
-                for i in range(start, start + n_c):
-                    wx += vr[i, 0]
-                    wy += vr[i, 1]
-                    if d == 3:
-                        wz += vr[i, 2]
-                wx /= n_c
-                wy /= n_c
-                wz /= n_c
-                q_max = 0.0
-                for i in range(start, start + n_c):
-                    q = _speed2(vr, i, d, wx, wy, wz)
-                    if q > q_max:
-                        q_max = q
-                collide_group(vr, vflat, start, n_c, d, wx, wy, wz, math.sqrt(q_max) * (1.0 + 1e-12),
-                              pair_rate, dt, alpha, delta, seed, tag_a, step, c, bi, bj, bu, acc, xr, k,
-                              (c + 0.5) * dx, cph[c], tacc, cache_bytes)
+            # sampled steps: groups of whole cells, in order: probe (before), collide, probe (after) while the
+            # group is in cache (the collisions of a cell touch no other cell; every sum still runs in particle
+            # order); other steps: one group of all cells
+            c0 = 0
+            while c0 < n_cells:
+                c1 = n_cells
+                if sampling:
+                    c1 = c0 + 1
+                    while c1 < n_cells and off[c1] - off[c0] < PROBE_BLOCK:
+                        c1 += 1
+                    _phases(xr, k, cs, sn, off[c0], off[c1])  # collisions do not move particles: reused after them
+                    _probe(vr, cs, sn, out, n_modes, True, off[c0], off[c1], pp)
+                _collide_cells(vr, vflat, xr, off, wsum, c0, c1, pair_rate, dt, alpha, delta, seed, tag_a, step, bi,
+                               bj, bu, acc, k, dx, cph, tacc, cache_bytes)
+                if sampling:
+                    _probe(vr, cs, sn, out, n_modes, False, off[c0], off[c1], pp)
+                c0 = c1
             for a in range(N_ACC):
                 acc_sample[a] += acc[a]
             if sampling:
-                _probe(vr, cs, sn, out, n_modes, False)
                 per = 4 * d + 7
                 for m in range(n_modes + 1):
                     o = SLAB_NSCALAR + 2 * (per * m + 3 * d + 4)
