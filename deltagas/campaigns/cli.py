@@ -76,8 +76,8 @@ def register(sub):
                        "shear viscosity, dilute MD) and write OUT/report.md with figures. Finished jobs are kept "
                        "in OUT/store and reused by a re-run. Exit status 1 if a stated criterion fails.")
     v.add_argument("--quick", action="store_true",
-                   help="the quick campaign (32 jobs, about 4 minutes on 2 cores; default: the full one, 80 jobs, "
-                        "about 27 minutes)")
+                   help="the quick campaign (37 jobs, about 5 minutes on 2 cores; default: the full one, 158 jobs, "
+                        "about 2 hours)")
     v.add_argument("--out", default="results/validate", metavar="DIR", help="output folder (default results/validate)")
     v.add_argument("--theory", nargs="+", default=["first-sonine", "second-sonine"], choices=tuple(THEORIES),
                    help="theories beside the particles, the first the primary one (default first-sonine "

@@ -704,7 +704,7 @@ def run_validation(out="results/validate", quick: bool = False, executor=None, *
     out : path
         Output folder: ``store/`` (the job records), ``figures/``, ``report.md``, ``validation.json/.csv``.
     quick : bool
-        The quick campaign (about 4 minutes on 2 cores) instead of the full one (about 27 minutes).
+        The quick campaign (about 5 minutes on 2 cores) instead of the full one (about 2 hours).
     executor : concurrent.futures.Executor or dask.distributed.Client, optional
         Where the jobs run (default: a local process pool of ``max_workers`` processes).
     campaign : str, optional
