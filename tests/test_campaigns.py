@@ -96,16 +96,20 @@ def test_interrupted_sweep_completes_without_rerunning(tmp_path):
                          start_new_session=True, env=env)
     store = Store(tmp_path / "store")
     deadline = time.time() + 60
-    while len(list(store.records.glob("*.json"))) < 2 and time.time() < deadline:
+    def finished():  # a kill can leave the hidden temporary file of an atomic write behind: not a record
+        return [q for q in store.records.glob("*.json") if not q.name.startswith(".")]
+
+    while len(finished()) < 2 and time.time() < deadline:
         time.sleep(0.05)
     os.killpg(p.pid, signal.SIGKILL)
     p.wait()
-    done_before = {q.name: q.stat().st_mtime_ns for q in store.records.glob("*.json")}
+    done_before = {q.name: q.stat().st_mtime_ns for q in finished()}
     assert 2 <= len(done_before) < 8
     r = run_sweep(load_sweep(spec_file), max_workers=2, progress=False)
     assert r.skipped == len(done_before) and r.ran == 8 - len(done_before) and r.failed == 0
     for name, m in done_before.items():
         assert (store.records / name).stat().st_mtime_ns == m
+    assert len(store.all_records()) == 8 and not (store.records / "corrupt").exists()
 
 
 def test_dask_local_cluster_gives_the_local_pool_results(tmp_path):

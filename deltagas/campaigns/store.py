@@ -130,9 +130,12 @@ class Store:
         return self.read(job) is not None
 
     def all_records(self) -> list[dict]:
-        """Every valid record (corrupt ones are quarantined on the way)."""
+        """Every valid record (corrupt ones are quarantined on the way; the hidden temporary files of atomic
+        writes, in progress or left by a killed writer, are not records and are left alone)."""
         out = []
         for p in sorted(self.records.glob("*.json")):
+            if p.name.startswith("."):
+                continue
             rec = self._parse(p)
             if rec is None:
                 self._quarantine(p)
