@@ -56,6 +56,20 @@ def test_local_pool_sweep_then_restart_skips_finished_jobs(tmp_path):
     assert len(rows) == 12 and {"x", "seed", "value", "value_err", "t_wall_s", "version"} <= set(rows[0])
 
 
+def test_the_temporary_file_of_a_write_in_progress_is_not_a_record(tmp_path):
+    """A hidden temporary file of an atomic write (in progress, or left by a killed writer) is neither read as a
+    record nor quarantined as a corrupt one: another process may still be writing it."""
+    spec = echo_spec(tmp_path, n=3)
+    run_sweep(spec, max_workers=1, progress=False)
+    store = Store(spec.store_path)
+    n = len(store.all_records())
+    first = sorted(store.records.glob("*.json"))[0]
+    tmp = store.records / f".{first.name}.abc123.json"
+    tmp.write_text(first.read_text()[:40])  # half written
+    assert len(store.all_records()) == n == 6
+    assert tmp.exists() and not (store.records / "corrupt").exists()
+
+
 def test_truncated_or_edited_record_is_rerun(tmp_path):
     spec = echo_spec(tmp_path, n=3)
     run_sweep(spec, max_workers=1, progress=False)
