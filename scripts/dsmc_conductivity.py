@@ -2,8 +2,13 @@
 gap run is a job of the results store; a re-run skips the finished ones, so a long production run can be
 spread over several sessions).
 
-Run:  python scripts/dsmc_conductivity.py --points 0.8,2 0.9,2 [--replicas 64] [--kicks 16] [--out results/heat]
+Run:  python scripts/dsmc_conductivity.py --points 0.8,2 0.9,2 [--replicas 64] [--kicks 4] [--out results/heat]
       [--design star|quick] [--workers 2] [--analyse-only]
+
+``--design star`` (the default) runs each (alpha, d) with the full campaign's design for it
+(``CAMPAIGNS["full"]["heat"]`` of :mod:`deltagas.campaigns.validate`; :data:`HEAT_STAR` where the campaign has
+none), and the replicas, waves and gap settings default to the campaign's, so the jobs are the campaign's and
+share its records.
 
 Writes OUT/conductivity.json (every ConductivityResult without the series), OUT/conductivity.md (the tables
 and the verdict) and OUT/figures/conductivity_extrapolation.{png,pdf,csv}.
@@ -20,8 +25,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from deltagas.campaigns import run_sweep  # noqa: E402
 from deltagas.campaigns.store import Store  # noqa: E402
-from deltagas.campaigns.validate import (HEAT_QUICK, HEAT_STAR, _heat_summary, analyse_heat, heat_jobs,  # noqa: E402
-                                         heat_verdict)
+from deltagas.campaigns.validate import (CAMPAIGNS, HEAT_QUICK, HEAT_STAR, _heat_summary, analyse_heat,  # noqa: E402
+                                         heat_jobs, heat_verdict)
 from deltagas.io import atomic_write_text, run_record, write_json  # noqa: E402
 
 
@@ -29,21 +34,22 @@ def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--points", nargs="+", default=["0.8,2"], help="alpha,d pairs")
     p.add_argument("--design", choices=("star", "quick"), default="star")
-    p.add_argument("--replicas", type=int, default=64)
-    p.add_argument("--kicks", type=int, default=12)
-    p.add_argument("--gap-n", type=int, default=10_000)
-    p.add_argument("--gap-replicas", type=int, default=32)
-    p.add_argument("--gap-kicks", type=int, default=8)
-    p.add_argument("--seed", type=int, default=31)
+    full = CAMPAIGNS["full"]["heat"]
+    p.add_argument("--replicas", type=int, default=full["replicas"])
+    p.add_argument("--kicks", type=int, default=full["kicks"], help="waves per replica and kind (times the point's factor)")
+    p.add_argument("--gap-n", type=int, default=full["gap"]["n"])
+    p.add_argument("--gap-replicas", type=int, default=full["gap"]["replicas"])
+    p.add_argument("--gap-kicks", type=int, default=full["gap"]["kicks"])
+    p.add_argument("--seed", type=int, default=full["seed"])
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--out", default="results/heat")
     p.add_argument("--analyse-only", action="store_true", help="analyse what the store holds")
     a = p.parse_args(argv)
-    design = HEAT_STAR if a.design == "star" else HEAT_QUICK
     pts = {}
     for s in a.points:
         alpha, dim = s.split(",")
-        pts[(float(alpha), int(dim))] = design
+        key = (float(alpha), int(dim))
+        pts[key] = full["points"].get(key, HEAT_STAR) if a.design == "star" else HEAT_QUICK
     spec = {"points": pts, "replicas": a.replicas, "kicks": a.kicks, "seed": a.seed,
             "gap": {"n": a.gap_n, "replicas": a.gap_replicas, "kicks": a.gap_kicks}}
     heat, gap = heat_jobs(spec)

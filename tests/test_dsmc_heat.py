@@ -330,7 +330,8 @@ def test_kinetic_model_fields_show_the_k_curvature_of_the_linear_extrapolation(d
     through the package's estimators.  The model's heat mode carries kappa_bar_st = (d+2)/(4 c_kappa (nu_kappa - z_T));
     near k = 0 both methods return it and mu_bar = 0; on the star's k arm (k l = 0.15, 0.2, 0.3) the linear (k l)^2
     extrapolation of method (b) is biased low by > 0.5 % in kappa_bar, and in d = 2 (only) by < -0.005 in mu_bar --
-    the curvature of kappa_bar(k), mu_bar(k) beyond (k l)^2; k l = 0.1 added with the quartic cuts both biases."""
+    the curvature of kappa_bar(k), mu_bar(k) beyond (k l)^2; k l = 0.1 added with the quartic cuts both biases, and
+    the campaign's arm k l = 0.1, 0.15, 0.2 (linear) cuts them by more than 2.5."""
     from deltagas import steady_state
     from deltagas.dsmc.kinetic_model import model_coefficients, model_operator, model_waves
     from deltagas.dsmc.observables import mean_free_path
@@ -365,11 +366,18 @@ def test_kinetic_model_fields_show_the_k_curvature_of_the_linear_extrapolation(d
         pts = [(kl, 0.25, 0.25, 0.1, MeanErr(est[kl][name], 0.01, 64)) for kl in kls]
         return fit_design(pts, quartic)[0].mean - exact[name.split("_flux")[0]]
 
+    # the campaign's k arm (HEAT_STAR at its base cell and time step) against the former arm k l = 0.15-0.3
+    from deltagas.campaigns.validate import HEAT_STAR
+
+    arm = tuple(sorted({p[0] for p in HEAT_STAR if p[1] == 0.25 and p[2] == 0.1}))
+    assert arm == (0.1, 0.15, 0.2)
     star, extended = (0.15, 0.2, 0.3), (0.1, 0.15, 0.2, 0.3)
     assert bias("kappa_bar_flux", star) < -0.005 * exact["kappa_bar"]
     assert abs(bias("kappa_bar_flux", extended, quartic=True)) < abs(bias("kappa_bar_flux", star)) / 3
+    assert abs(bias("kappa_bar_flux", arm)) < abs(bias("kappa_bar_flux", star)) / 2.5
     if dim == 2:
         assert bias("mu_bar_flux", star) < -0.005
         assert abs(bias("mu_bar_flux", extended, quartic=True)) < abs(bias("mu_bar_flux", star)) / 3
+        assert abs(bias("mu_bar_flux", arm)) < abs(bias("mu_bar_flux", star)) / 2.5
     else:
         assert abs(bias("mu_bar_flux", star)) < 0.003

@@ -40,11 +40,19 @@ from .sweep import run_sweep
 RELAX_RUNS = ((10.0, "maxwell"), (10.0, "shell"), (3.0, "maxwell"), (0.3, "maxwell"), (0.1, "maxwell"),
               (0.1, "shell"))
 
-#: Design points (k l, dx / l, dt / tau[, kicks]) of the heat runs (kappa_bar, mu_bar): a star around
-#: (0.2, 0.25, 0.1), the cell and time-step arms with half the waves (their slopes are small and enter the
-#: intercept with weights dx0^2 / dx^2, dt0^2 / dt^2).
-HEAT_STAR = ((0.15, 0.25, 0.1), (0.2, 0.25, 0.1), (0.3, 0.25, 0.1), (0.2, 0.5, 0.1, 0.5), (0.2, 1.0, 0.1, 0.5),
-             (0.2, 0.25, 0.2, 0.5), (0.2, 0.25, 0.4, 0.5))
+def heat_star(waves_k01: float = 2.0) -> tuple:
+    """Design points (k l, dx / l, dt / tau[, waves factor]) of a heat star (kappa_bar, mu_bar): the k arm
+    k l = 0.1, 0.15, 0.2 at (l/4, tau/10), extrapolated linearly in (k l)^2, and the cell and time-step arms at
+    k l = 0.2 (their slopes are small and enter the intercept with weights dx0^2 / dx^2, dt0^2 / dt^2), the
+    time-step arm with half the waves.  k l = 0.1 fixes the intercept and carries ``waves_k01`` times the
+    waves.  kappa_bar(k) and mu_bar(k) are curved beyond (k l)^2: over k l = 0.15-0.3 the straight line leaves a
+    bias about three times larger (docs/dsmc.md, "The k curvature of the estimates")."""
+    return ((0.1, 0.25, 0.1, float(waves_k01)), (0.15, 0.25, 0.1), (0.2, 0.25, 0.1), (0.2, 0.5, 0.1),
+            (0.2, 1.0, 0.1), (0.2, 0.25, 0.2, 0.5), (0.2, 0.25, 0.4, 0.5))
+
+
+#: The default heat star, :func:`heat_star` with twice the waves at k l = 0.1.
+HEAT_STAR = heat_star()
 HEAT_QUICK = ((0.2, 0.25, 0.1), (0.3, 0.25, 0.1))
 
 #: The standard campaigns.  ``viscosity``: alpha -> design points (k l, dx / l, dt / tau) in d = 2
@@ -78,9 +86,12 @@ CAMPAIGNS: dict[str, dict] = {
                          "seeds": (1,)},
         "distribution": {"alpha": 0.8, "dims": (2, 3), "n": 200_000, "replicas": 2, "seed": 31},
         "viscosity_d3": {"points": {0.8: ((0.2, 0.25, 0.1), (0.3, 0.25, 0.1))}, "replicas": 256, "seed": 23},
-        "heat": {"points": {(a, 2): HEAT_STAR for a in (0.7, 0.8, 0.9, 1.0)} | {(0.8, 3): HEAT_STAR},
-                 "replicas": 64, "kicks": 12, "gap": {"n": 10_000, "replicas": 32, "kicks": 8}, "seed": 31,
-                 "realisations": {(0.8, 2): 2}},
+        # the waves at k l = 0.1 of each star are set by the precision it must reach (docs/dsmc.md, "The k arm
+        # k l = 0.1-0.2"): elastic kappa_bar within 1 %, alpha = 0.8 within 1.5 % (two realisations), 0.9 within 2 %;
+        # 0.7 and d = 3 have no stated target.  The elastic star first: its k l = 0.1 job is the campaign's longest.
+        "heat": {"points": {(1.0, 2): heat_star(3.0), (0.7, 2): HEAT_STAR, (0.8, 2): heat_star(5.0),
+                            (0.9, 2): heat_star(4.0), (0.8, 3): HEAT_STAR}, "replicas": 64, "kicks": 4,
+                 "gap": {"n": 10_000, "replicas": 32, "kicks": 8}, "seed": 31, "realisations": {(0.8, 2): 2}},
         # dense states (docs/enskog.md): (d, alphas, duration in collision times), N particles
         "md_dense": {"states": ((2, (0.8, 0.9, 1.0), 60000.0), (3, (0.9,), 30000.0)),
                      "phis": (0.05, 0.1, 0.2, 0.3, 0.4), "n": 1000, "seeds": (11,)},
