@@ -827,6 +827,21 @@ def slab_chunk(x, v, xb, vb, seed, step0, n_steps, sample_every, replica0, alpha
             x[r, :] = xr
             v[r, :, :] = vr
 
+@njit(cache=True)
+def row_mean(v):
+    """The mean of the rows of v (N, d): the sums taken row after row, then divided by N, which is bit for bit
+    numpy's ``v.mean(axis=0)`` of a C-contiguous array (its reduction over the outer axis adds row by row), at
+    a fraction of its cost for small d (the perturbations of the slab DSMC)."""
+    n, d = v.shape
+    out = np.zeros(d)
+    for i in range(n):
+        for a in range(d):
+            out[a] += v[i, a]
+    for a in range(d):
+        out[a] /= n
+    return out
+
+
 # ------------------------------------------------------------------------------- test wrappers
 @njit(cache=True)
 def collide_pairs_array(v1, v2, s_hat, alpha, delta):

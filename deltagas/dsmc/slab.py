@@ -107,7 +107,7 @@ def _perturb_replica(x, v, wave, k, length, v_ref):
             v[:, 1] += a * v_ref * np.sin(km * x)
         return
     if m == 0:  # uniform temperature change about the mean velocity
-        w = v.mean(axis=0)
+        w = K.row_mean(v)
         v[:] = w + (v - w) * math.sqrt(1.0 + a)
         return
     if wave.quiet:
@@ -118,15 +118,16 @@ def _perturb_replica(x, v, wave, k, length, v_ref):
             # density: displace particles, x -> x + (b0 cos - b1 sin)/km, until (2/N) F[1](m) = target (Newton)
             _set_density_mode(x, km, length, a if kind == "density" else 0.0)
             # temperature: scale peculiar velocities by (1 + c cos + s sin)^(1/2) (the mode-m energy content at
-            # fixed density is linear in c, s)
-            _set_temperature_mode(x, v, km, a if kind == "temperature" else 0.0)
+            # fixed density is linear in c, s); the positions stay, so both velocity steps share their phases
+            cs, sn = np.cos(km * x), np.sin(km * x)
+            _set_temperature_mode(x, v, km, a if kind == "temperature" else 0.0, (cs, sn))
             # longitudinal velocity: set its mode-m content
-            _set_velocity_mode(x, v, 0, km, a * v_ref if kind == "longitudinal" else 0.0)
+            _set_velocity_mode(x, v, 0, km, a * v_ref if kind == "longitudinal" else 0.0, (cs, sn))
         return
     if kind == "density":
         x[:] = np.mod(x - (a / km) * np.sin(km * x), length)
     elif kind == "temperature":
-        w = v.mean(axis=0)
+        w = K.row_mean(v)
         v[:] = w + (v - w) * np.sqrt(1.0 + a * np.cos(km * x))[:, None]
     else:
         v[:, 0] += a * v_ref * np.cos(km * x)
@@ -137,28 +138,30 @@ def _set_density_mode(x, km, length, target):
     n = x.size
     b = np.zeros(2)  # displacement xi(x) = (b0 cos(km x) - b1 sin(km x)) / km
     x0 = x.copy()
+    c0, s0 = np.cos(km * x0), np.sin(km * x0)  # fixed over the iterations
+    # derivative of (2/N) sum exp(-i km (x0 + xi)) with respect to b0, b1: (2/N) sum d_b exp(...) below
+    d0 = -1j * km * (c0 / km)
+    d1 = -1j * km * (-s0 / km)
     for _ in range(8):
-        xi = (b[0] * np.cos(km * x0) - b[1] * np.sin(km * x0)) / km
+        xi = (b[0] * c0 - b[1] * s0) / km
         xx = x0 + xi
         ph = np.exp(-1j * km * xx)
         f = 2.0 * ph.sum() / n - target
         if abs(f) < 1e-14:
             break
-        # derivative of (2/N) sum exp(-i km (x0 + xi)) with respect to b0, b1
-        dxi0 = np.cos(km * x0) / km
-        dxi1 = -np.sin(km * x0) / km
-        g0 = 2.0 * np.sum(-1j * km * dxi0 * ph) / n
-        g1 = 2.0 * np.sum(-1j * km * dxi1 * ph) / n
+        g0 = 2.0 * np.sum(d0 * ph) / n
+        g1 = 2.0 * np.sum(d1 * ph) / n
         jac = np.array([[g0.real, g1.real], [g0.imag, g1.imag]])
         b -= np.linalg.solve(jac, np.array([f.real, f.imag]))
-    x[:] = np.mod(x0 + (b[0] * np.cos(km * x0) - b[1] * np.sin(km * x0)) / km, length)
+    x[:] = np.mod(x0 + (b[0] * c0 - b[1] * s0) / km, length)
 
 
-def _set_velocity_mode(x, v, comp, km, target):
+def _set_velocity_mode(x, v, comp, km, target, phases=None):
     """Add c cos(km x) + s sin(km x) to v[:, comp] so that (2/N) sum v_comp exp(-i km x) = target (complex):
-    the flow u = Re(target) cos(km x) - Im(target) sin(km x) (exact: the change is linear in c, s)."""
+    the flow u = Re(target) cos(km x) - Im(target) sin(km x) (exact: the change is linear in c, s).
+    ``phases``: (cos(km x), sin(km x)) if already computed."""
     n = x.size
-    cs, sn = np.cos(km * x), np.sin(km * x)
+    cs, sn = (np.cos(km * x), np.sin(km * x)) if phases is None else phases
     ph = cs - 1j * sn
     f0 = 2.0 * np.sum(v[:, comp] * ph) / n
     fc = 2.0 * np.sum(cs * ph) / n
@@ -169,13 +172,16 @@ def _set_velocity_mode(x, v, comp, km, target):
     v[:, comp] += c * cs + s * sn
 
 
-def _set_temperature_mode(x, v, km, target):
+def _set_temperature_mode(x, v, km, target, phases=None):
     """Scale peculiar velocities, V -> V (1 + c cos(km x) + s sin(km x))^(1/2), so that the mode-km part of
-    sum |V|^2 over N <|V|^2> is target / 2 (real): delta T / T = target cos(km x) at uniform density."""
-    w = v.mean(axis=0)
+    sum |V|^2 over N <|V|^2> is target / 2 (real): delta T / T = target cos(km x) at uniform density.
+    ``phases``: (cos(km x), sin(km x)) if already computed."""
+    w = K.row_mean(v)
     pv = v - w
-    e = np.sum(pv * pv, axis=1)
-    cs, sn = np.cos(km * x), np.sin(km * x)
+    e = pv[:, 0] * pv[:, 0] + pv[:, 1] * pv[:, 1]  # np.sum(pv * pv, axis=1), in its order
+    if pv.shape[1] == 3:
+        e += pv[:, 2] * pv[:, 2]
+    cs, sn = (np.cos(km * x), np.sin(km * x)) if phases is None else phases
     ph = cs - 1j * sn
     # F(c, s) = sum e (1 + c cos + s sin) exp(-i km x) / sum e  (exactly linear in c, s); the density mode
     # is removed by the displacement, so the temperature mode is F - F[1] = F - (1/N) sum exp(-i km x)
@@ -187,7 +193,7 @@ def _set_temperature_mode(x, v, km, target):
     rhs = np.array([target / 2.0 - f0.real, -f0.imag])
     c, s = np.linalg.solve(jac, rhs)
     v[:] = w + pv * np.sqrt(1.0 + c * cs + s * sn)[:, None]
-    v -= v.mean(axis=0) - w  # the scaling must not move the centre of mass
+    v -= K.row_mean(v) - w  # the scaling must not move the centre of mass
 
 
 # ------------------------------------------------------------------------------------- samples
