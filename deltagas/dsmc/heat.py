@@ -373,11 +373,18 @@ def _model_matrix(ref, k, L33, L31, L22, b=None):
     return longitudinal_matrix(k, r)
 
 
-def _propagate(A, t, c0):
-    """exp(A t) c0 at the times t, (m, 3)."""
+def _propagator(A, t):
+    """The eigenvectors V of A and V exp(diag(w) t) at the times t, (m, 3, 3): what :func:`_propagate` needs
+    of A (shared by the initial amplitudes of several series)."""
     w, V = np.linalg.eig(A)
+    return V, V[None, :, :] * np.exp(np.outer(t, w))[:, None, :]
+
+
+def _propagate(A, t, c0, propagator=None):
+    """exp(A t) c0 at the times t, (m, 3); ``propagator``: :func:`_propagator` of (A, t) if already made."""
+    V, VE = _propagator(A, t) if propagator is None else propagator
     coef = np.linalg.solve(V, c0)
-    return (V[None, :, :] * np.exp(np.outer(t, w))[:, None, :]) @ coef
+    return VE @ coef
 
 
 def fit_modes(ref, k, t, data, scale, guess):
@@ -392,10 +399,11 @@ def fit_modes(ref, k, t, data, scale, guess):
 
     def resid(p):
         A = _model_matrix(ref, k, *p[:npar])
+        prop = _propagator(A, t)
         out = []
         for j, c in enumerate(data):
             c0 = p[npar + 6 * j:npar + 6 * j + 3] + 1j * p[npar + 6 * j + 3:npar + 6 * j + 6]
-            r = (_propagate(A, t, c0) - c) / scale
+            r = (_propagate(A, t, c0, prop) - c) / scale
             out += [r.real.ravel(), r.imag.ravel()]
         return np.concatenate(out)
 
@@ -683,15 +691,16 @@ def heat_point(alpha, dim=2, k_l=0.2, cell=None, dt=None, *, delta=None, per_cel
     ka, ma, kappa, mu = _method_a(jk, z_T, k_red, d)
     # the averaged series and the fitted model, for figures
     A = _model_matrix(ref, k_red, *full[:4])
+    prop = _propagator(A, tw)
     series = {}
     for w in HEAT_WAVES:
         f = F[w]
         ser = {q: f[q].mean(axis=(0, 1)) for q in ("n", "u", "T")}
         ser.update({f"{q}_err": f[q].mean(axis=1).std(axis=0) / math.sqrt(replicas) for q in ("n", "u", "T")})
         c = np.stack([ser["n"], ser["u"], ser["T"]], axis=1)[win]
-        P = np.stack([_propagate(A, tw, e) for e in np.eye(3)], axis=2)
+        P = np.stack([_propagate(A, tw, e, prop) for e in np.eye(3)], axis=2)
         c0, *_ = np.linalg.lstsq(P.reshape(-1, 3), c.reshape(-1), rcond=None)
-        ser["model"] = _propagate(A, tw, c0)
+        ser["model"] = _propagate(A, tw, c0, prop)
         ser["q"] = (f["q_kin"] + f["q_col"]).mean(axis=(0, 1))
         series[w] = {key: ({"re": val.real, "im": val.imag} if np.iscomplexobj(val) else val)
                      for key, val in ser.items()}
