@@ -19,9 +19,10 @@ md.viscosity       :func:`deltagas.md.run_viscosity`      alpha, phi, n
 md.dense           :func:`deltagas.md.run_dense`          alpha, phi, n
 =================  =====================================  ===========================================
 
-A simulation job runs on one thread (``threads=1``: a worker process per core is the parallelism of a
-sweep; results never depend on the thread count), without progress bars, seeded by the job's seed, and
-returns the result object's ``as_dict()`` (rebuild it with ``ResultClass.from_dict``).  Parameters are
+A simulation job runs on one thread (``threads=1``, and its BLAS calls on one thread: a worker process per
+core is the parallelism of a sweep; results never depend on the thread count), without progress bars,
+seeded by the job's seed, and returns the result object's ``as_dict()`` (rebuild it with
+``ResultClass.from_dict``).  Parameters are
 checked against the function's signature when the sweep is built (:func:`check_params`), so a typo fails
 before anything runs.
 
@@ -31,6 +32,7 @@ as the kind of a sweep (the module must be importable by the workers).
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import inspect
 import time
@@ -109,12 +111,26 @@ def _target_of(path: str):
     return getattr(importlib.import_module(mod), name)
 
 
+def blas_threads(n):
+    """A context holding the BLAS libraries (OpenBLAS, MKL: numpy's and scipy's linear algebra) to ``n``
+    threads (nothing without threadpoolctl).  A sweep runs one worker per core; the fits of a job (least
+    squares, their SVDs) in a BLAS thread per core each would oversubscribe the cores: with the machine
+    loaded, the SVDs of an elastic heat job's fits took ~8x their one-thread time (docs/dsmc.md)."""
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:
+        return contextlib.nullcontext()
+    return threadpool_limits(limits=n, user_api="blas")
+
+
 def _simulation(path: str, exclude=(), **fixed):
     """A kind that calls ``path`` (``module:function``, imported when the job runs) with the job's
-    parameters, ``seed=`` the job's seed and the keywords ``fixed`` (one thread, no progress bar), and
-    returns the result's ``as_dict()``.  ``exclude``: keywords of the target a sweep may not set."""
+    parameters, ``seed=`` the job's seed and the keywords ``fixed`` (one thread, no progress bar; BLAS then
+    on one thread too, :func:`blas_threads`), and returns the result's ``as_dict()``.  ``exclude``: keywords
+    of the target a sweep may not set."""
     def kind(params: dict, seed: int) -> dict:
-        return _target_of(path)(**params, seed=seed, **fixed).as_dict()
+        with blas_threads(fixed["threads"]) if fixed.get("threads") else contextlib.nullcontext():
+            return _target_of(path)(**params, seed=seed, **fixed).as_dict()
 
     kind.__doc__ = f"Job kind running :func:`{path.replace(':', '.')}` (see the module docstring)."
     kind.target = path
