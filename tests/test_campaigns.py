@@ -23,6 +23,28 @@ def values(store):
     return {r["job"]["id"]: r["results"] for r in store.all_records()}
 
 
+def test_simulation_jobs_hold_blas_to_their_one_thread(monkeypatch):
+    """A simulation kind (threads=1) runs its target with BLAS on one thread, and gives it back afterwards."""
+    threadpoolctl = pytest.importorskip("threadpoolctl")
+    from deltagas.campaigns import kinds
+
+    seen = []
+
+    class Result:
+        def as_dict(self):
+            return {}
+
+    def target(seed, threads, progress):
+        seen.append({i["num_threads"] for i in threadpoolctl.threadpool_info() if i["user_api"] == "blas"})
+        return Result()
+
+    monkeypatch.setattr(kinds, "_target_of", lambda path: target)
+    before = {i["num_threads"] for i in threadpoolctl.threadpool_info() if i["user_api"] == "blas"}
+    kinds.dsmc_heat({}, 1)
+    assert seen[0] <= {1}
+    assert {i["num_threads"] for i in threadpoolctl.threadpool_info() if i["user_api"] == "blas"} == before
+
+
 def test_job_ids_are_content_addresses():
     a = Job.make("test.echo", {"x": 1.0, "sleep": 0}, 3)
     assert a.id == Job.make("test.echo", {"sleep": 0, "x": 1.0}, 3).id

@@ -119,6 +119,15 @@ def test_cache_resident_and_prefetching_paths_and_threads_give_the_same_run(dim)
         np.testing.assert_array_equal(a, b)
 
 
+def test_row_mean_is_numpys_mean_over_rows_bit_for_bit(dim):
+    """The perturbations take the mean velocity by K.row_mean: it must be numpy's v.mean(axis=0) exactly."""
+    rng = np.random.default_rng(7)
+    for n in (1, 2, 7, 1000, 4099):
+        for scale in (1e-3, 1.0, 1e4):
+            v = rng.normal(size=(n, dim)) * scale + rng.normal(size=dim)
+            assert K.row_mean(v).tobytes() == v.mean(axis=0).tobytes()
+
+
 @pytest.mark.parametrize("kind", ["density", "temperature", "longitudinal"])
 def test_quiet_waves_start_at_their_amplitude(dim, kind):
     box = _box(dim, per_cell=40, replicas=2)
