@@ -70,15 +70,10 @@ def _no_blas_limit():
 
 def main(argv=None):
     p = argparse.ArgumentParser(description="CPU time of one campaign heat job, by part")
-    p.add_argument("--alpha", type=float, default=0.8)
-    p.add_argument("--delta", type=float, default=1.0)
-    p.add_argument("--dim", type=int, default=2)
-    p.add_argument("--k-l", type=float, default=0.2)
-    p.add_argument("--cell", type=float, default=0.25)
-    p.add_argument("--dt", type=float, default=0.1)
-    p.add_argument("--replicas", type=int, default=8)
-    p.add_argument("--kicks", type=int, default=2)
-    p.add_argument("--repeats", type=int, default=1)
+    job = {"alpha": 0.8, "delta": 1.0, "dim": 2, "k-l": 0.2, "cell": 0.25, "dt": 0.1, "replicas": 8, "kicks": 2,
+           "repeats": 1}  # the job's parameters (defaults: the centre of the campaign's star, shortened)
+    for name, default in job.items():
+        p.add_argument(f"--{name}", type=type(default), default=default)
     p.add_argument("--blas-default", action="store_true", help="also time the job with BLAS's own thread count")
     a = p.parse_args(argv)
     _timed(S.SlabDSMC, "advance_arrays", "kernel")
