@@ -120,7 +120,8 @@ def main(argv=None):
     p.add_argument("--json", default=None, help="append the rows to this JSON file")
     p.add_argument("--scan", action="append", default=[], metavar="NAME=V1,V2,...",
                    help="tuning scan of the lists engine (shell, calendar, bucket_events, prefetch): one row per "
-                        "value, the others at their defaults; repeatable")
+                        "value, the others at their defaults (a value may set more: prefetch=1+shell:2); "
+                        "repeatable")
     a = p.parse_args(argv)
     if a.scan:
         return _scan(a)
@@ -188,6 +189,17 @@ def _value(v):
         return v
 
 
+def _tuning(name, v):
+    """The tunables of one --scan value: ``v`` for ``name``, or several joined by "+", each further one
+    written NAME:VALUE (``--scan prefetch=1+shell:2`` times the setting prefetch=1, shell=2 in one row)."""
+    first, *rest = v.split("+")
+    kw = {name: _value(first)}
+    for x in rest:
+        k, _, w = x.partition(":")
+        kw[k] = _value(w)
+    return kw
+
+
 def _scan(a):
     """Rows of the lists engine with one tunable varied at a time (same configuration, interleaved)."""
     dims = [int(x) for x in a.dims.split(",")]
@@ -208,7 +220,7 @@ def _scan(a):
                     for spec in a.scan:
                         name, _, values = spec.partition("=")
                         for v in values.split(","):
-                            kw = {name: _value(v)}
+                            kw = _tuning(name, v)
                             r = measure(conf, "lists", alpha, _delta(alpha, d), a.repeats, a.events, warm, **kw)
                             r.update({"dim": d, "n": conf.n, "phi": phi, "model": model, "alpha": alpha})
                             rows.append(r)

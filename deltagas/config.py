@@ -166,7 +166,7 @@ MD_LISTS_MIN_PHI = {2: 0.15, 3: 0.2}
 #: (the largest cost per collision) for longer lists; the values are the best of shell scans at
 #: phi = 0.1-0.2 (d = 2) and 0.15-0.25 (d = 3); the dense points (phi >= 0.4) are not tuned.  The scans and
 #: the profile: docs/md.md, section "Performance".
-MD_SHELL = {2: ((0.1, 3.0), (0.2, 2.0), (0.4, 1.5)), 3: ((0.2, 2.0), (0.25, 1.75), (0.45, 1.3))}
+MD_SHELL = {2: ((0.1, 3.0), (0.2, 3.0), (0.4, 1.5)), 3: ((0.2, 2.0), (0.25, 1.75), (0.45, 1.3))}
 #: Calendar of the "lists" engine: "buckets" (Paul's O(1) queue) or "tree" (the tournament tree, for
 #: comparison); mean events per bucket and the time span of the bucket ring, in mean event times.
 MD_CALENDAR = "buckets"
