@@ -164,7 +164,8 @@ MD_LISTS_MIN_PHI = {2: 0.15, 3: 0.2}
 #: points interpolated linearly in phi (constant outside): a particle leaves its shell (and rebuilds its
 #: list) after moving (r_list - sigma) / 2 from where the list was built.  A larger shell trades shell exits
 #: (the largest cost per collision) for longer lists; the values are the best of shell scans at
-#: phi = 0.1-0.2 (d = 2) and 0.15-0.25 (d = 3); the dense points (phi >= 0.4) are not tuned.  The scans and
+#: phi = 0.1-0.2 (d = 2; at phi = 0.2 quiet scans at N = 1e4, 1e5 and 1e6) and 0.15-0.25 (d = 3); the
+#: dense points (phi >= 0.4) are not tuned.  The scans and
 #: the profile: docs/md.md, section "Performance".
 MD_SHELL = {2: ((0.1, 3.0), (0.2, 3.0), (0.4, 1.5)), 3: ((0.2, 2.0), (0.25, 1.75), (0.45, 1.3))}
 #: Calendar of the "lists" engine: "buckets" (Paul's O(1) queue) or "tree" (the tournament tree, for
