@@ -133,8 +133,10 @@ DSMC_HEAT_SKIP = 10.0
 DSMC_HEAT_DECAYS = 2.5
 DSMC_HEAT_FLUX_SKIP = 2.0
 DSMC_HEAT_PLAIN_SKIP = 10.0
-#: The default star design of deltagas.dsmc.heat (k l, dx/l, dt/tau; base: middle k, smallest dx, dt).
-DSMC_HEAT_KLS = (0.15, 0.2, 0.3)
+#: The default star design of deltagas.dsmc.heat (k l, dx/l, dt/tau; base: middle k, smallest dx, dt).  The k
+#: arm is the validation campaign's: over k l = 0.15-0.3 the linear (k l)^2 extrapolation leaves about three
+#: times the curvature bias (docs/dsmc.md, "The k arm k l = 0.1-0.2").
+DSMC_HEAT_KLS = (0.1, 0.15, 0.2)
 DSMC_HEAT_CELLS = (0.25, 0.5, 1.0)
 DSMC_HEAT_DTS = (0.1, 0.2, 0.4)
 #: The gap of the heat mode (k = 0 runs): particles per replica, replicas (even), waves, amplitude of the
