@@ -45,8 +45,10 @@ def heat_star(waves_k01: float = 2.0) -> tuple:
     k l = 0.1, 0.15, 0.2 at (l/4, tau/10), extrapolated linearly in (k l)^2, and the cell and time-step arms at
     k l = 0.2 (their slopes are small and enter the intercept with weights dx0^2 / dx^2, dt0^2 / dt^2), the
     time-step arm with half the waves.  k l = 0.1 fixes the intercept and carries ``waves_k01`` times the
-    waves.  kappa_bar(k) and mu_bar(k) are curved beyond (k l)^2: over k l = 0.15-0.3 the straight line leaves a
-    bias about three times larger (docs/dsmc.md, "The k curvature of the estimates")."""
+    waves.  kappa_bar(k) and mu_bar(k) are curved beyond (k l)^2: in the kinetic model the straight line over
+    k l = 0.15-0.3 leaves a bias about three times larger.  At alpha = 0.8, 0.9 (d = 2) the two arms give kappa_bar_st
+    6 % and 3 % apart, and below k l ~ 0.1 the estimators of the gapped heat mode come apart (docs/dsmc.md, "The k
+    arm k l = 0.1-0.2")."""
     return ((0.1, 0.25, 0.1, float(waves_k01)), (0.15, 0.25, 0.1), (0.2, 0.25, 0.1), (0.2, 0.5, 0.1),
             (0.2, 1.0, 0.1), (0.2, 0.25, 0.2, 0.5), (0.2, 0.25, 0.4, 0.5))
 
