@@ -35,11 +35,17 @@ from deltagas.stats import MeanErr  # noqa: E402
 NAMES = ("kappa_bar_flux", "mu_bar_flux", "kappa_bar_modes", "mu_bar_modes")
 
 
-def model_point(alpha, dim, k_l, nu_kappa, nu_eta, z_T) -> dict:
-    """The estimators on the model's waves at k l (the windows of heat_point; samples every mean free time)."""
+def model_series(alpha, dim, k_l, nu_kappa, nu_eta, z_T):
+    """(k, t, waves): the model's averaged waves at k l, sampled every mean free time over heat_point's window."""
     k = k_l / mean_free_path(1.0, 1.0, dim)
     t = np.arange(1.0, math.floor(heat_window(alpha, dim, k, 10.0, 2.5)[1] + 1e-9) + 1.0)
-    return estimate_averaged(alpha, dim, k, t, model_waves(k, dim, t, nu_kappa, nu_eta, z_T), z_T=z_T)
+    return k, t, model_waves(k, dim, t, nu_kappa, nu_eta, z_T)
+
+
+def model_point(alpha, dim, k_l, nu_kappa, nu_eta, z_T) -> dict:
+    """The estimators on the model's waves at k l (the windows of heat_point; samples every mean free time)."""
+    k, t, waves = model_series(alpha, dim, k_l, nu_kappa, nu_eta, z_T)
+    return estimate_averaged(alpha, dim, k, t, waves, z_T=z_T)
 
 
 def star(alpha, dim, k_arm, add=()) -> dict:

@@ -24,10 +24,10 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from deltagas import steady_state  # noqa: E402
-from deltagas.dsmc.heat import estimate_averaged, heat_window  # noqa: E402
-from deltagas.dsmc.kinetic_model import model_coefficients, model_waves  # noqa: E402
-from deltagas.dsmc.observables import mean_free_path  # noqa: E402
+from deltagas.dsmc.heat import estimate_averaged  # noqa: E402
+from deltagas.dsmc.kinetic_model import model_coefficients  # noqa: E402
 from deltagas.hydro.modes import reference_state  # noqa: E402
+from heat_curvature import model_series  # noqa: E402  (scripts/, beside this file)
 
 KEYS = ("kappa_bar_flux", "kappa_bar_flux_plain", "kappa_bar_modes", "transient_rate")
 
@@ -44,12 +44,9 @@ def main(argv=None):
     st = steady_state(a.alpha, a.dim, theory="second-sonine")
     z_T = reference_state(a.alpha, a.dim).z_T if a.alpha < 1.0 else 0.0
     exact = model_coefficients(a.dim, st.nu_kappa, st.nu_eta, z_T)["kappa_bar"]
-    ell = mean_free_path(1.0, 1.0, a.dim)
 
     def waves(kl):
-        k = kl / ell
-        t = np.arange(1.0, math.floor(heat_window(a.alpha, a.dim, k, 10.0, 2.5)[1] + 1e-9) + 1.0)
-        return k, t, model_waves(k, a.dim, t, st.nu_kappa, st.nu_eta, z_T)
+        return model_series(a.alpha, a.dim, kl, st.nu_kappa, st.nu_eta, z_T)
 
     w01 = waves(0.1)[2]
     rms = {q: math.sqrt(np.mean(np.concatenate([np.abs(w01[w][q]) ** 2 for w in w01]))) for q in ("n", "u", "T", "q")}
