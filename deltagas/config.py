@@ -133,10 +133,14 @@ DSMC_HEAT_SKIP = 10.0
 DSMC_HEAT_DECAYS = 2.5
 DSMC_HEAT_FLUX_SKIP = 2.0
 DSMC_HEAT_PLAIN_SKIP = 10.0
-#: The default star design of deltagas.dsmc.heat (k l, dx/l, dt/tau; base: middle k, smallest dx, dt).  The k
-#: arm is the validation campaign's: over k l = 0.15-0.3 the linear (k l)^2 extrapolation leaves about three
-#: times the curvature bias (docs/dsmc.md, "The k arm k l = 0.1-0.2").
-DSMC_HEAT_KLS = (0.1, 0.15, 0.2)
+#: The k arms of the heat stars (k l).  A star takes the first arm whose smallest k is at least
+#: DSMC_HEAT_CROSSOVER times the gap crossover k* = z_T / c_s (deltagas.dsmc.heat.heat_k_arm): below about
+#: 1.2 k* the density waves' heat flux departs from the constitutive relation in the particles, and the k
+#: extrapolation of kappa_bar follows it (docs/dsmc.md, "The gap crossover").  Over k l = 0.15-0.3 the linear
+#: (k l)^2 extrapolation leaves about three times the curvature bias of 0.1-0.2 (docs/dsmc.md, "The k arm").
+DSMC_HEAT_K_ARMS = ((0.1, 0.15, 0.2), (0.15, 0.2, 0.3), (0.2, 0.3, 0.4))
+DSMC_HEAT_CROSSOVER = 1.4
+#: The default cell and time-step arms of deltagas.dsmc.heat (dx/l, dt/tau; base: middle k, smallest dx, dt).
 DSMC_HEAT_CELLS = (0.25, 0.5, 1.0)
 DSMC_HEAT_DTS = (0.1, 0.2, 0.4)
 #: The gap of the heat mode (k = 0 runs): particles per replica, replicas (even), waves, amplitude of the

@@ -82,8 +82,7 @@ def main(argv=None):
     rows = []
     for alpha, dim in keys:
         design = spec.get((alpha, dim), next(iter(spec.values())))
-        base = [q for q in design if len(q) == 3 or q[3] == 1.0]
-        k_arm = sorted({q[0] for q in base if q[1] == min(x[1] for x in base) and q[2] == min(x[2] for x in base)})
+        k_arm = sorted({q[0] for q in design if q[1] == min(x[1] for x in design) and q[2] == min(x[2] for x in design)})
         r = star(alpha, dim, k_arm, a.add)
         rows.append(r)
         ex = r["exact"]

@@ -9,6 +9,7 @@ import math
 import numpy as np
 import pytest
 
+from deltagas import config
 from deltagas.dsmc import heat as C
 from deltagas.hydro.modes import longitudinal_matrix, reference_state
 from deltagas.stats import MeanErr
@@ -253,6 +254,7 @@ def test_conductivity_command_line(capsys):
     (["conductivity", "--alpha", "0.8", "--replicas", "5"], "replicas"),
     (["conductivity", "--alpha", "0.8", "--checkpoint", "x.npz"], "checkpoint"),
     (["conductivity", "--alpha", "0.8", "--amplitude", "0.6"], "amplitude"),
+    (["conductivity", "--alpha", "0.5"], "--k-l"),  # no default k arm above the gap crossover
     (["viscosity", "--alpha", "0.9", "--dim", "5"], "dim"),
     (["figure", "--dim", "4"], "dim"),
 ])
@@ -366,12 +368,14 @@ def test_kinetic_model_fields_show_the_k_curvature_of_the_linear_extrapolation(d
         pts = [(kl, 0.25, 0.25, 0.1, MeanErr(est[kl][name], 0.01, 64)) for kl in kls]
         return fit_design(pts, quartic)[0].mean - exact[name.split("_flux")[0]]
 
-    # the campaign's k arm (HEAT_STAR at its base cell and time step) against the former arm k l = 0.15-0.3
+    # the first k arm (the campaign's where the gap crossover allows it: HEAT_STAR at its base cell and time
+    # step) against the second, k l = 0.15-0.3 (the arm of the alpha = 0.8 stars, above their crossover)
     from deltagas.campaigns.validate import HEAT_STAR
 
     arm = tuple(sorted({p[0] for p in HEAT_STAR if p[1] == 0.25 and p[2] == 0.1}))
-    assert arm == (0.1, 0.15, 0.2)
-    star, extended = (0.15, 0.2, 0.3), (0.1, 0.15, 0.2, 0.3)
+    assert arm == config.DSMC_HEAT_K_ARMS[0] == (0.1, 0.15, 0.2)
+    star, extended = config.DSMC_HEAT_K_ARMS[1], (0.1, 0.15, 0.2, 0.3)
+    assert star == (0.15, 0.2, 0.3)
     assert bias("kappa_bar_flux", star) < -0.005 * exact["kappa_bar"]
     assert abs(bias("kappa_bar_flux", extended, quartic=True)) < abs(bias("kappa_bar_flux", star)) / 3
     assert abs(bias("kappa_bar_flux", arm)) < abs(bias("kappa_bar_flux", star)) / 2.5
@@ -381,3 +385,26 @@ def test_kinetic_model_fields_show_the_k_curvature_of_the_linear_extrapolation(d
         assert abs(bias("mu_bar_flux", arm)) < abs(bias("mu_bar_flux", star)) / 2.5
     else:
         assert abs(bias("mu_bar_flux", star)) < 0.003
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_heat_k_arm_starts_above_the_gap_crossover(dim):
+    """k* = z_T / c_s (the adiabatic sound frequency equals the gap), times the mean free path: 0 for the elastic
+    gas, growing with the inelasticity as the gap does; every heat star of the campaigns, and the default arm
+    of ``conductivity``, starts at >= config.DSMC_HEAT_CROSSOVER k*; a gap too wide for every arm is refused."""
+    from deltagas.campaigns.validate import CAMPAIGNS
+    from deltagas.dsmc.observables import mean_free_path
+
+    assert C.crossover_k_l(1.0, dim) == 0.0
+    ref = reference_state(0.8, dim)
+    ks = ref.z_T / math.sqrt((dim + 2) / (2 * dim))  # c_s / v0 of the ideal gas, (1 + 2/d) T/m over 2T/m
+    assert C.crossover_k_l(0.8, dim) == pytest.approx(ks * mean_free_path(1.0, 1.0, dim), rel=1e-3)
+    kc = [C.crossover_k_l(a, dim) for a in (0.95, 0.9, 0.8, 0.7)]
+    assert all(a < b for a, b in zip(kc, kc[1:]))
+    assert C.heat_k_arm(1.0, dim) == C.heat_k_arm(0.9, dim) == config.DSMC_HEAT_K_ARMS[0]
+    assert C.heat_k_arm(0.8, dim) == config.DSMC_HEAT_K_ARMS[1]
+    for campaign in CAMPAIGNS.values():
+        for (alpha, d), pts in campaign["heat"]["points"].items():
+            assert min(p[0] for p in pts) >= config.DSMC_HEAT_CROSSOVER * C.crossover_k_l(alpha, d) - 1e-12
+    with pytest.raises(ValueError, match="gap crossover"):
+        C.heat_k_arm(0.5, dim)

@@ -126,6 +126,8 @@ def test_validate_tiny_campaign_report_and_resume(tmp_path, monkeypatch):
     refs = {c["reference"] for c in heat if c["quantity"] == "kappa_bar_st combined"}
     assert refs == {"(4.3) verified", "(4.3) as printed"}
     assert ("DSMC heat", "kappa_bar (elastic)", 1.0) in comps and ("DSMC heat", "mu_bar (elastic)", 1.0) in comps
+    split = comps[("DSMC heat", "kappa_bar_st density - temperature waves", 0.8)]  # one kappa_bar in (2.27)
+    assert split["criterion"] == "within 3 sigma" and split["err"] > 0 and "crossover" in split["note"]
     assert data["heat"] and data["heat_verdict"]
     # the seeds were combined by inverse variance, the error scaled up if they disagree
     seeds = [dsmc.SteadyResult.from_dict(r["results"]).delta_star for r in Store(out / "store").all_records()

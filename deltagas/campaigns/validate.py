@@ -40,21 +40,34 @@ from .sweep import run_sweep
 RELAX_RUNS = ((10.0, "maxwell"), (10.0, "shell"), (3.0, "maxwell"), (0.3, "maxwell"), (0.1, "maxwell"),
               (0.1, "shell"))
 
-def heat_star(waves_k01: float = 2.0) -> tuple:
-    """Design points (k l, dx / l, dt / tau[, waves factor]) of a heat star (kappa_bar, mu_bar): the k arm
-    k l = 0.1, 0.15, 0.2 at (l/4, tau/10), extrapolated linearly in (k l)^2, and the cell and time-step arms at
-    k l = 0.2 (their slopes are small and enter the intercept with weights dx0^2 / dx^2, dt0^2 / dt^2), the
-    time-step arm with half the waves.  k l = 0.1 fixes the intercept and carries ``waves_k01`` times the
-    waves.  kappa_bar(k) and mu_bar(k) are curved beyond (k l)^2: in the kinetic model the straight line over
-    k l = 0.15-0.3 leaves a bias about three times larger.  At alpha = 0.8, 0.9 (d = 2) the two arms give kappa_bar_st
-    6 % and 3 % apart, and below k l ~ 0.1 the estimators of the gapped heat mode come apart (docs/dsmc.md, "The k
-    arm k l = 0.1-0.2")."""
-    return ((0.1, 0.25, 0.1, float(waves_k01)), (0.15, 0.25, 0.1), (0.2, 0.25, 0.1), (0.2, 0.5, 0.1),
-            (0.2, 1.0, 0.1), (0.2, 0.25, 0.2, 0.5), (0.2, 0.25, 0.4, 0.5))
+def heat_star(k_arm, waves_lo: float = 1.0, waves_k: float = 1.0, waves_dx: float = 1.0,
+              waves_dt: float = 0.5) -> tuple:
+    """Design points (k l, dx / l, dt / tau, waves factor) of a heat star (kappa_bar, mu_bar): the k arm
+    ``k_arm`` (three k l, :func:`deltagas.dsmc.heat.heat_k_arm`) at (l/4, tau/10), extrapolated linearly in
+    (k l)^2, and the cell and time-step arms at k l = 0.2 (their slopes are small and enter the intercept with
+    weights dx0^2 / dx^2, dt0^2 / dt^2).  The waves of a point are the spec's ``kicks`` times its factor:
+    ``waves_lo`` at the smallest k (it fixes the intercept), ``waves_k`` at the other two, ``waves_dx`` and
+    ``waves_dt`` on the cell and time-step arms.  The arm starts above the gap crossover (1.4 k*, k* = z_T / c_s):
+    below it the constitutive relation fails in the density waves (docs/dsmc.md, "The gap crossover")."""
+    k_arm = tuple(float(k) for k in k_arm)
+    if len(k_arm) != 3 or 0.2 not in k_arm:
+        raise ValueError(f"k_arm must hold three k l values, 0.2 (the base of the cell and time-step arms) among "
+                         f"them, got {k_arm}")
+    lo, *rest = sorted(k_arm)
+    return ((lo, 0.25, 0.1, float(waves_lo)), *((k, 0.25, 0.1, float(waves_k)) for k in rest),
+            (0.2, 0.5, 0.1, float(waves_dx)), (0.2, 1.0, 0.1, float(waves_dx)),
+            (0.2, 0.25, 0.2, float(waves_dt)), (0.2, 0.25, 0.4, float(waves_dt)))
 
 
-#: The default heat star, :func:`heat_star` with twice the waves at k l = 0.1.
-HEAT_STAR = heat_star()
+def _heat_arm(alpha, dim):
+    from ..dsmc.heat import heat_k_arm
+
+    return heat_k_arm(alpha, dim)
+
+
+#: The default heat star: the first k arm (k l = 0.1, 0.15, 0.2, below every gap crossover of alpha >= 0.9 in
+#: d = 2) with twice the waves at k l = 0.1.
+HEAT_STAR = heat_star(_heat_arm(1.0, 2), 2.0)
 HEAT_QUICK = ((0.2, 0.25, 0.1), (0.3, 0.25, 0.1))
 
 #: The standard campaigns.  ``viscosity``: alpha -> design points (k l, dx / l, dt / tau) in d = 2
@@ -88,11 +101,15 @@ CAMPAIGNS: dict[str, dict] = {
                          "seeds": (1,)},
         "distribution": {"alpha": 0.8, "dims": (2, 3), "n": 200_000, "replicas": 2, "seed": 31},
         "viscosity_d3": {"points": {0.8: ((0.2, 0.25, 0.1), (0.3, 0.25, 0.1))}, "replicas": 256, "seed": 23},
-        # the waves at k l = 0.1 of each star are set by the precision it must reach (docs/dsmc.md, "The k arm
-        # k l = 0.1-0.2"): elastic kappa_bar within 1 %, alpha = 0.8 within 1.5 % (two realisations), 0.9 within 2 %;
-        # 0.7 and d = 3 have no stated target.  The elastic star first: its k l = 0.1 job is the campaign's longest.
-        "heat": {"points": {(1.0, 2): heat_star(3.0), (0.7, 2): HEAT_STAR, (0.8, 2): heat_star(5.0),
-                            (0.9, 2): heat_star(4.0), (0.8, 3): HEAT_STAR}, "replicas": 64, "kicks": 4,
+        # every star's k arm starts above its gap crossover (heat_k_arm: 0.1-0.2 for alpha = 1 and 0.9, 0.15-0.3
+        # for 0.8 in d = 2 and 3, 0.2-0.4 for 0.7).  The waves are set by the precision a star must reach
+        # (docs/dsmc.md, "The gap crossover"): elastic kappa_bar within 1 % (3x the waves at k l = 0.1), alpha =
+        # 0.8 within 1.5 % (two realisations of 12 waves on the k arm, 6 on the others), 0.9 within 2 % (4x at
+        # k l = 0.1); 0.7 and d = 3 have no stated target.  The elastic star first: its k l = 0.1 job is the longest.
+        "heat": {"points": {(1.0, 2): heat_star(_heat_arm(1.0, 2), 3.0), (0.7, 2): heat_star(_heat_arm(0.7, 2)),
+                            (0.8, 2): heat_star(_heat_arm(0.8, 2), 3.0, 3.0, 1.5, 1.5),
+                            (0.9, 2): heat_star(_heat_arm(0.9, 2), 4.0), (0.8, 3): heat_star(_heat_arm(0.8, 3))},
+                 "replicas": 64, "kicks": 4,
                  "gap": {"n": 10_000, "replicas": 32, "kicks": 8}, "seed": 31, "realisations": {(0.8, 2): 2}},
         # dense states (docs/enskog.md): (d, alphas, duration in collision times), N particles
         "md_dense": {"states": ((2, (0.8, 0.9, 1.0), 60000.0), (3, (0.9,), 30000.0)),
@@ -445,7 +462,7 @@ def analyse_heat(heat_records, gap_records, theories: TheorySet | None = None):
     ts = theories or TheorySet()
     others = [t for t in ts.theories if t.name != "first-sonine"]
     from ..dsmc import GapRun, HeatRun, extrapolate_conductivity
-    from ..dsmc.heat import apply_gap
+    from ..dsmc.heat import apply_gap, crossover_k_l
     from ..dsmc.figures import ELASTIC_KAPPA_BOLTZMANN_2D
 
     gaps = defaultdict(dict)
@@ -479,6 +496,18 @@ def analyse_heat(heat_records, gap_records, theories: TheorySet | None = None):
                                             f"{eq} {fl}" if alpha < 1 else "first Sonine",
                                             note=note, relative=q == "kappa_bar", alternatives=alt,
                                             primary=f"first Sonine ({fl})"))
+        ws = res.wave_split
+        if ws.get("temperature") and ws.get("density"):
+            # the constitutive relation (2.27) holds with one kappa_bar for both wave kinds (independent boxes):
+            # below the gap crossover the density waves' estimate departs (docs/dsmc.md, "The gap crossover")
+            kt, kn = ws["temperature"]["kappa_bar"], ws["density"]["kappa_bar"]
+            err = math.hypot(kt["err"], kn["err"])
+            arm = sorted({r.k_l for r in runs})
+            comps.append(Comparison("DSMC heat", "kappa_bar_st density - temperature waves", alpha, dim,
+                                    kn["mean"] - kt["mean"], err, 0.0, "0: one kappa_bar in (2.27)",
+                                    "within 3 sigma", abs(kn["mean"] - kt["mean"]) < 3 * err, relative=False,
+                                    note=f"k l = {', '.join(f'{k:g}' for k in arm)}; gap crossover k* l = "
+                                         f"{crossover_k_l(alpha, dim):.3f}"))
         if alpha == 1.0 and dim == 2:
             k = res.kappa_bar
             comps.append(Comparison("DSMC heat", "kappa_bar (elastic)", alpha, dim, k.mean, k.err,

@@ -199,13 +199,14 @@ def cmd_viscosity(args):
 
 # ----------------------------------------------------------------------------------- conductivity
 def cmd_conductivity(args):
-    from .heat import conductivity
+    from .heat import conductivity, heat_k_arm
 
     if args.checkpoint or args.resume:
         raise ValueError("--checkpoint/--resume: a conductivity design is many runs; run it as a campaign "
                          "(deltagas sweep with the dsmc.heat and dsmc.gap kinds, resumable job by job)")
     delta = args.delta if args.delta is not None else (0.0 if args.alpha == 1.0 else 1.0)
     gap = {k: v for k, v in (("n", args.gap_n), ("replicas", args.gap_replicas), ("kicks", args.gap_kicks)) if v}
+    args.k_l = list(heat_k_arm(args.alpha, args.dim)) if args.k_l is None else args.k_l
     res = conductivity(args.alpha, args.dim, args.k_l, args.cell, args.dt, replicas=args.replicas, kicks=args.kicks,
                        amplitude=args.amplitude, seed=args.seed, delta=delta, per_cell=args.per_cell, gap=gap,
                        quartic=args.quartic, progress=not args.quiet, threads=args.threads)
@@ -331,8 +332,10 @@ def register(subparsers):
                                             "hydrodynamic modes and the constitutive relation, extrapolated")
     h.add_argument("--alpha", type=float, required=True, help="restitution coefficient, 0 < alpha <= 1")
     h.add_argument("--delta", type=float, default=None, help="the speed Delta (default 1; 0 for alpha = 1)")
-    h.add_argument("--k-l", type=float, nargs="+", default=list(config.DSMC_HEAT_KLS),
-                   help=f"k times the mean free path (default {' '.join(map(str, config.DSMC_HEAT_KLS))})")
+    h.add_argument("--k-l", type=float, nargs="+", default=None,
+                   help="k times the mean free path (default: the first arm of "
+                        f"{' / '.join(' '.join(map(str, a)) for a in config.DSMC_HEAT_K_ARMS)} above "
+                        f"{config.DSMC_HEAT_CROSSOVER:g} times the gap crossover k* = z_T / c_s)")
     h.add_argument("--cell", type=float, nargs="+", default=list(config.DSMC_HEAT_CELLS),
                    help=f"cell widths, mean free paths (default {' '.join(map(str, config.DSMC_HEAT_CELLS))})")
     h.add_argument("--dt", type=float, nargs="+", default=list(config.DSMC_HEAT_DTS),

@@ -60,7 +60,7 @@ from ..theory import steady_state
 from . import _kernels as K
 from .homogeneous import check_int
 from .inhomogeneous import _fit_decay, equilibration_time, fit_design, jackknife, kick_schedule, star_design
-from .observables import frequency_constant
+from .observables import frequency_constant, mean_free_path
 from .slab import KERNEL_VERSION, SlabDSMC, Wave
 
 #: Wave kinds of a heat run.
@@ -103,6 +103,36 @@ def theory(alpha, dim) -> dict:
     return {"kappa_bar_theory_verified": ver.kappa, "kappa_bar_theory_seed": seed.kappa,
             "mu_bar_theory_verified": ver.mu, "mu_bar_theory_seed": seed.mu,
             "z_T_theory": _reference(alpha, dim).z_T, "eta_bar_theory": ver.eta}
+
+
+def crossover_k_l(alpha, dim=2) -> float:
+    """k l of the gap crossover, where the adiabatic sound frequency c_s k equals the gap z_T of the heat mode:
+    k* = z_T / c_s in units of n sigma^(d-1) (first Sonine, :func:`deltagas.hydro.modes.reference_state`),
+    times the mean free path.  0 for the elastic gas (no gap).
+
+    Well above k* the sound is adiabatic and the temperature of a density wave is a small by-product of it;
+    below k* the gap relaxes the compression heating faster than the sound oscillates, and the temperature of
+    a density wave follows the compression, delta T/T ~ -(2/d) i k delta u / z_T.  Measured in the particles
+    (docs/dsmc.md, "The gap crossover"): the density waves' kappa_bar departs from the temperature waves' by
+    more than 3 sigma at k / k* <= 1.2 in every star (d = 2 and 3), and the two agree at k / k* >= 1.6."""
+    alpha = check_alpha(alpha)
+    dim = check_dim(dim)
+    if alpha == 1.0:
+        return 0.0
+    ref = _reference(alpha, dim)
+    return float(ref.z_T / ref.c_adiabatic * mean_free_path(1.0, 1.0, dim))
+
+
+def heat_k_arm(alpha, dim=2) -> tuple:
+    """The k arm (k l values) of a heat star at ``alpha``: the first of config.DSMC_HEAT_K_ARMS whose smallest
+    k l is at least config.DSMC_HEAT_CROSSOVER times :func:`crossover_k_l`.  ValueError where none is (then
+    pass the k values yourself)."""
+    kc = config.DSMC_HEAT_CROSSOVER * crossover_k_l(alpha, dim)
+    for arm in config.DSMC_HEAT_K_ARMS:
+        if min(arm) >= kc - 1e-12:
+            return tuple(float(k) for k in arm)
+    raise ValueError(f"alpha = {alpha:g}, d = {dim}: no k arm of config.DSMC_HEAT_K_ARMS starts above "
+                     f"{config.DSMC_HEAT_CROSSOVER:g} k* = {kc:.3g} (the gap crossover); give the k values (k_ls, --k-l)")
 
 
 def _sign(replicas):
@@ -947,14 +977,14 @@ def conductivity(alpha, dim=2, k_ls=None, cells=None, dts=None, base=None, *, re
                  amplitude=None, seed=0, delta=None, per_cell=None, gap=None, quartic=False, progress=False,
                  threads=None) -> ConductivityResult:
     """kappa_bar_st and mu_bar_st by :func:`heat_point` on a star design around ``base`` (k l, dx/l, dt/tau)
-    (default: the middle k, the smallest cell and dt; defaults config.DSMC_HEAT_KLS, _CELLS, _DTS), the gap
+    (default: the middle k, the smallest cell and dt; defaults :func:`heat_k_arm`, config.DSMC_HEAT_CELLS, _DTS), the gap
     measured by :func:`gap_run` at every dt (``gap``: its keywords), extrapolated to k, dx, dt -> 0.
     Design point i gets seed + 7919 i, the gap at dt j seed + 1000003 + j."""
     start = time.perf_counter()
     alpha = check_alpha(alpha)
     dim = check_dim(dim)
     replicas, kicks, amplitude = _wave_settings(replicas, kicks, amplitude)  # refused before any run
-    k_ls = config.DSMC_HEAT_KLS if k_ls is None else tuple(k_ls)
+    k_ls = heat_k_arm(alpha, dim) if k_ls is None else tuple(k_ls)
     cells = config.DSMC_HEAT_CELLS if cells is None else tuple(cells)
     dts = config.DSMC_HEAT_DTS if dts is None else tuple(dts)
     design = star_design(k_ls, cells, dts, base)
