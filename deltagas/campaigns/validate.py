@@ -30,6 +30,7 @@ from pathlib import Path
 from .._results import ResultMixin, jsonable
 from .._version import __version__
 from ..dsmc.figures import ELASTIC_ETA_BOLTZMANN_2D
+from ..dsmc.heat import heat_k_arm
 from ..io import atomic_write_text, run_record, write_csv, write_json
 from ..stats import combine
 from .kinds import check_params
@@ -59,15 +60,9 @@ def heat_star(k_arm, waves_lo: float = 1.0, waves_k: float = 1.0, waves_dx: floa
             (0.2, 0.25, 0.2, float(waves_dt)), (0.2, 0.25, 0.4, float(waves_dt)))
 
 
-def _heat_arm(alpha, dim):
-    from ..dsmc.heat import heat_k_arm
-
-    return heat_k_arm(alpha, dim)
-
-
 #: The default heat star: the first k arm (k l = 0.1, 0.15, 0.2, below every gap crossover of alpha >= 0.9 in
 #: d = 2) with twice the waves at k l = 0.1.
-HEAT_STAR = heat_star(_heat_arm(1.0, 2), 2.0)
+HEAT_STAR = heat_star(heat_k_arm(1.0, 2), 2.0)
 HEAT_QUICK = ((0.2, 0.25, 0.1), (0.3, 0.25, 0.1))
 
 #: The standard campaigns.  ``viscosity``: alpha -> design points (k l, dx / l, dt / tau) in d = 2
@@ -106,9 +101,9 @@ CAMPAIGNS: dict[str, dict] = {
         # (docs/dsmc.md, "The gap crossover"): elastic kappa_bar within 1 % (3x the waves at k l = 0.1), alpha =
         # 0.8 within 1.5 % (two realisations of 12 waves on the k arm, 6 on the others), 0.9 within 2 % (4x at
         # k l = 0.1); 0.7 and d = 3 have no stated target.  The elastic star first: its k l = 0.1 job is the longest.
-        "heat": {"points": {(1.0, 2): heat_star(_heat_arm(1.0, 2), 3.0), (0.7, 2): heat_star(_heat_arm(0.7, 2)),
-                            (0.8, 2): heat_star(_heat_arm(0.8, 2), 3.0, 3.0, 1.5, 1.5),
-                            (0.9, 2): heat_star(_heat_arm(0.9, 2), 4.0), (0.8, 3): heat_star(_heat_arm(0.8, 3))},
+        "heat": {"points": {(1.0, 2): heat_star(heat_k_arm(1.0, 2), 3.0), (0.7, 2): heat_star(heat_k_arm(0.7, 2)),
+                            (0.8, 2): heat_star(heat_k_arm(0.8, 2), 3.0, 3.0, 1.5, 1.5),
+                            (0.9, 2): heat_star(heat_k_arm(0.9, 2), 4.0), (0.8, 3): heat_star(heat_k_arm(0.8, 3))},
                  "replicas": 64, "kicks": 4,
                  "gap": {"n": 10_000, "replicas": 32, "kicks": 8}, "seed": 31, "realisations": {(0.8, 2): 2}},
         # dense states (docs/enskog.md): (d, alphas, duration in collision times), N particles
