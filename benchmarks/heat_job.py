@@ -1,6 +1,6 @@
 #!/usr/bin/env python
 """Where the CPU time of a campaign heat job goes: one ``dsmc.heat`` job run through its job kind (as a sweep
-worker runs it: one thread, and BLAS on one thread, :func:`deltagas.campaigns.kinds.blas_threads`), with the
+worker runs it: one thread, and BLAS on one thread, :func:`deltagas._threads.blas_threads`), with the
 CPU seconds of the slab kernel, the quiet waves and the fits, and the collisions per CPU second.  With
 ``--blas-default`` the job runs with the BLAS libraries' own thread count instead (the baseline of the
 one-thread limit), in the same process, alternating.
@@ -60,12 +60,15 @@ def run(params, seed, blas_default):
 
 @contextlib.contextmanager
 def _no_blas_limit():
-    orig = kinds.blas_threads
-    kinds.blas_threads = lambda n: contextlib.nullcontext()
+    """Both holders of the limit (the job kind, and the heat functions' ``threads``) limit nothing."""
+    from deltagas import _threads
+
+    orig = kinds.blas_threads, _threads.blas_threads
+    kinds.blas_threads = _threads.blas_threads = lambda n: contextlib.nullcontext()
     try:
         yield
     finally:
-        kinds.blas_threads = orig
+        kinds.blas_threads, _threads.blas_threads = orig
 
 
 def main(argv=None):

@@ -45,6 +45,27 @@ def test_simulation_jobs_hold_blas_to_their_one_thread(monkeypatch):
     assert {i["num_threads"] for i in threadpoolctl.threadpool_info() if i["user_api"] == "blas"} == before
 
 
+def test_heat_runs_given_threads_hold_blas_to_them():
+    """heat_point, gap_run and conductivity called directly with ``threads`` limit BLAS inside (a user running two
+    side by side), and leave it as it was; without ``threads`` they do not touch it."""
+    threadpoolctl = pytest.importorskip("threadpoolctl")
+    from deltagas._threads import holds_blas_to_threads
+    from deltagas.dsmc import heat
+
+    def blas():
+        return {i["num_threads"] for i in threadpoolctl.threadpool_info() if i["user_api"] == "blas"}
+
+    before = blas()
+
+    @holds_blas_to_threads
+    def probe(*, threads=None):
+        return blas()
+
+    assert probe(threads=1) <= {1} and probe() == before and blas() == before
+    for f in (heat.heat_point, heat.gap_run, heat.conductivity):
+        assert getattr(f, "__wrapped__", None) is not None, f.__name__
+
+
 def test_job_ids_are_content_addresses():
     a = Job.make("test.echo", {"x": 1.0, "sleep": 0}, 3)
     assert a.id == Job.make("test.echo", {"sleep": 0, "x": 1.0}, 3).id

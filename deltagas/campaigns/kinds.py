@@ -38,6 +38,7 @@ import inspect
 import time
 
 from .._results import jsonable
+from .._threads import blas_threads
 from .store import Job
 
 #: kind -> "module:function"
@@ -109,18 +110,6 @@ def run_job(job: Job, kinds: dict | None = None):
 def _target_of(path: str):
     mod, name = path.split(":")
     return getattr(importlib.import_module(mod), name)
-
-
-def blas_threads(n):
-    """A context holding the BLAS libraries (OpenBLAS, MKL: numpy's and scipy's linear algebra) to ``n``
-    threads (nothing without threadpoolctl).  A sweep runs one worker per core; the fits of a job (least
-    squares, their SVDs) in a BLAS thread per core each would oversubscribe the cores: with the machine
-    loaded, the SVDs of an elastic heat job's fits took ~8x their one-thread time (docs/dsmc.md)."""
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:
-        return contextlib.nullcontext()
-    return threadpool_limits(limits=n, user_api="blas")
 
 
 def _simulation(path: str, exclude=(), **fixed):

@@ -53,6 +53,7 @@ import numpy as np
 
 from .. import config
 from .._results import ResultMixin
+from .._threads import holds_blas_to_threads
 from .._validation import check_alpha, check_dim, check_positive
 from .._version import __version__
 from ..stats import MeanErr
@@ -201,6 +202,7 @@ class GapRun(ResultMixin):
                 f"{self.T.mean / self.T_ref:.5f}; {self.collisions:.3e} collisions, {self.wall_s:.1f} s")
 
 
+@holds_blas_to_threads
 def gap_run(alpha, dim=2, dt=None, *, delta=None, n=None, replicas=None, kicks=None, amplitude=None, seed=0,
             t_skip=None, decays=None, t_equil=None, density=1.0, sigma=1.0, mass=1.0, checkpoint=None, resume=False,
             max_chunks=None, progress=False, threads=None, chunk_steps=None, callback=None, kernel=None) -> GapRun:
@@ -580,6 +582,7 @@ def _wave_settings(replicas, kicks, amplitude):
     return replicas, kicks, amplitude
 
 
+@holds_blas_to_threads
 def heat_point(alpha, dim=2, k_l=0.2, cell=None, dt=None, *, delta=None, per_cell=None, replicas=None, kicks=None,
                amplitude=None, seed=0, t_skip=None, decays=None, t_flux=None, t_plain=None, t_equil=None, z_T=None,
                density=1.0, sigma=1.0, mass=1.0, progress=False, threads=None, checkpoint=None, resume=False,
@@ -973,6 +976,7 @@ def _burnett(runs):
     return out
 
 
+@holds_blas_to_threads
 def conductivity(alpha, dim=2, k_ls=None, cells=None, dts=None, base=None, *, replicas=None, kicks=None,
                  amplitude=None, seed=0, delta=None, per_cell=None, gap=None, quartic=False, progress=False,
                  threads=None) -> ConductivityResult:
