@@ -408,3 +408,36 @@ def test_heat_k_arm_starts_above_the_gap_crossover(dim):
             assert min(p[0] for p in pts) >= config.DSMC_HEAT_CROSSOVER * C.crossover_k_l(alpha, d) - 1e-12
     with pytest.raises(ValueError, match="gap crossover"):
         C.heat_k_arm(0.5, dim)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_kinetic_model_with_a_density_driven_flux_gives_one_kappa_for_both_wave_kinds(dim):
+    """The kinetic model with the diffusive conductivity of the particles (mu_bar = -0.085, relaxing at nu_kappa):
+    the estimators return its kappa_bar_st and mu_bar near k = 0, and method (b) on the temperature waves alone
+    and on the density waves alone agree below and above the gap crossover -- unlike the particles, whose density
+    waves leave the constitutive relation below about 1.2 k* (docs/dsmc.md, "The gap crossover")."""
+    from deltagas import steady_state
+    from deltagas.dsmc.kinetic_model import model_coefficients, model_waves
+    from deltagas.dsmc.observables import mean_free_path
+    from deltagas.theory import conductivity_unit
+
+    alpha, mu = 0.8, -0.085
+    st = steady_state(alpha, dim, theory="second-sonine")
+    z_T = reference_state(alpha, dim).z_T
+    exact = model_coefficients(dim, st.nu_kappa, st.nu_eta, z_T, mu_bar=mu)
+    assert exact["mu_bar"] == mu
+    ell = mean_free_path(1.0, 1.0, dim)
+    for kl in (0.03, 0.5 * C.crossover_k_l(alpha, dim), 2.0 * C.crossover_k_l(alpha, dim)):
+        k = kl / ell
+        t = np.arange(1.0, math.floor(C.heat_window(alpha, dim, k, 10.0, 2.5)[1] + 1e-9) + 1.0)
+        waves = model_waves(k, dim, t, st.nu_kappa, st.nu_eta, z_T, mu_bar=mu)
+        est = C.estimate_averaged(alpha, dim, k, t, waves, z_T=z_T)
+        if kl == 0.03:
+            assert est["kappa_bar_flux"] == pytest.approx(exact["kappa_bar"], rel=5e-3)
+            assert est["mu_bar_flux"] == pytest.approx(mu, abs=3e-3)
+        win = t >= config.DSMC_HEAT_FLUX_SKIP - 1e-9
+        ck = -1j * k * conductivity_unit(dim)
+        single = [C.regress_transient([w["q"][win] / ck], [[w["T"][win], w["n"][win], 1j * k * w["u"][win]]],
+                                      [t[win]])[0] for w in waves.values()]
+        assert single[0][0] == pytest.approx(single[1][0], rel=2e-3), kl  # kappa_bar: temperature vs density waves
+        assert single[0][1] == pytest.approx(single[1][1], abs=2e-3), kl  # mu_bar

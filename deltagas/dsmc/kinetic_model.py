@@ -17,11 +17,21 @@ state, docs/dsmc.md; 0 for the elastic gas).  phi = g0(c_x) + g1(c_x)(c_perp^2 -
 two-function form (the streaming and both projections map it into itself), so a Gauss-Hermite grid in c_x
 carries it exactly up to the quadrature.
 
+Optionally (``mu_bar``) a source of heat flux driven by the density gradient,
+
+    - i k G delta n[phi] Q(c) / <Q q>,    Q = c_x (c^2 - (d+2)/2),    G = c_kappa nu_kappa mu_bar,
+
+which conserves mass, momentum and energy (<Q> = <c_x Q> = <c^2 Q> = 0) and feeds the heat-flux moment
+dq/dt = -nu_kappa q - i k G delta n + ...: the diffusive conductivity of the Delta-model (2.30), relaxing at
+nu_kappa like the rest of the flux.
+
 Its Navier-Stokes coefficients (docs/dsmc.md, with the check that proves them): eta_bar = 1/(2 c_eta nu_eta)
-(for P_xx/(n T) = -(4(d-1)/d) c_eta eta_bar i k u/v0), mu_bar = 0 (no term couples the heat flux to the
-density), and for a temperature gradient that decays at the rate s (the heat mode at k -> 0 decays at z_T)
-kappa_bar = (d+2) / (4 c_kappa (nu_kappa - s)), i.e. kappa_bar_st = (d+2)/(4 c_kappa (nu_kappa - z_T)) -- the
-structure of (2.29) at the steady state (zeta^(0) = 0), whose extra term is -z_T.
+(for P_xx/(n T) = -(4(d-1)/d) c_eta eta_bar i k u/v0), mu_bar as given (0 by default: then no term couples the
+heat flux to the density; for a density gradient that decays at the rate s it is mu_bar nu_kappa/(nu_kappa - s),
+and the density mode at k -> 0 does not decay), and for a temperature gradient that decays at the rate s (the
+heat mode at k -> 0 decays at z_T) kappa_bar = (d+2) / (4 c_kappa (nu_kappa - s)), i.e. kappa_bar_st =
+(d+2)/(4 c_kappa (nu_kappa - z_T)) -- the structure of (2.29) at the steady state (zeta^(0) = 0), whose extra term
+is -z_T.
 """
 
 from __future__ import annotations
@@ -42,9 +52,9 @@ def _units(dim):
     return conductivity_unit(dim), viscosity_unit(dim)
 
 
-def model_operator(k, dim, nu_kappa, nu_eta, z_T=0.0, nodes=48):
+def model_operator(k, dim, nu_kappa, nu_eta, z_T=0.0, nodes=48, mu_bar=0.0):
     """The model's generator on phi = (g0, g1) at the ``nodes`` Gauss-Hermite points of c_x (module
-    docstring), with the row vectors of the moments: returns (M, moments, E) where ``moments`` maps
+    docstring; ``mu_bar`` the diffusive conductivity of the density-driven heat-flux source), with the row vectors of the moments: returns (M, moments, E) where ``moments`` maps
     "n", "u", "theta", "q" to the functionals delta n/n, u_x/v0, delta T/T and q/(n T v0) (q the heat flux in
     the local rest frame, (2.21)) and E is the state of a unit temperature perturbation (c^2 - d/2)."""
     d = check_dim(dim)
@@ -73,15 +83,18 @@ def model_operator(k, dim, nu_kappa, nu_eta, z_T=0.0, nodes=48):
     M = (-1j * float(k) * np.diag(np.concatenate([x, x]))
          - nu_eta * (eye - proj(["n", "u", "E"]) - (1.0 - nu_kappa / nu_eta) * proj(["q"]))
          - z_T * np.outer(vec["E"], theta_row))
+    if mu_bar:
+        G = _units(d)[0] * nu_kappa * float(mu_bar)
+        M = M - 1j * float(k) * G * np.outer(vec["q"] / (q_row @ vec["q"]), n_row)
     return M, {"n": n_row, "u": u_row, "theta": theta_row, "q": q_row}, vec["E"]
 
 
-def model_waves(k, dim, t, nu_kappa, nu_eta, z_T=0.0, amplitude=0.2, nodes=48) -> dict:
+def model_waves(k, dim, t, nu_kappa, nu_eta, z_T=0.0, amplitude=0.2, nodes=48, mu_bar=0.0) -> dict:
     """The averaged fields of a temperature wave (delta T/T = A) and a density wave (delta n/n = A) with quiet
     starts (local equilibrium, q = 0), at the times ``t`` (mean free times after the wave): per wave kind the
     complex amplitudes "n", "u", "T", "q" in the units of :meth:`deltagas.dsmc.slab.SlabSamples.fields`."""
     d = check_dim(dim)
-    M, mom, E = model_operator(k, d, nu_kappa, nu_eta, z_T, nodes)
+    M, mom, E = model_operator(k, d, nu_kappa, nu_eta, z_T, nodes, mu_bar)
     lam, V = np.linalg.eig(M)
     t_red = np.asarray(t, float) / frequency_constant(d)
     out = {}
@@ -94,10 +107,11 @@ def model_waves(k, dim, t, nu_kappa, nu_eta, z_T=0.0, amplitude=0.2, nodes=48) -
     return out
 
 
-def model_coefficients(dim, nu_kappa, nu_eta, z_T=0.0) -> dict:
+def model_coefficients(dim, nu_kappa, nu_eta, z_T=0.0, mu_bar=0.0) -> dict:
     """The model's Navier-Stokes coefficients (module docstring): kappa_bar_st (the heat flux's response to a
-    gradient decaying at the gap z_T), mu_bar = 0, eta_bar."""
+    gradient decaying at the gap z_T), mu_bar (its response to the density gradient of the undamped density mode),
+    eta_bar."""
     d = check_dim(dim)
     c_kappa, c_eta = _units(d)
-    return {"kappa_bar": (d + 2) / (4.0 * c_kappa * (nu_kappa - z_T)), "mu_bar": 0.0,
+    return {"kappa_bar": (d + 2) / (4.0 * c_kappa * (nu_kappa - z_T)), "mu_bar": float(mu_bar),
             "eta_bar": 1.0 / (2.0 * c_eta * nu_eta)}
