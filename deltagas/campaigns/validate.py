@@ -50,14 +50,23 @@ def heat_star(k_arm, waves_lo: float = 1.0, waves_k: float = 1.0, waves_dx: floa
     ``waves_lo`` at the smallest k (it fixes the intercept), ``waves_k`` at the other two, ``waves_dx`` and
     ``waves_dt`` on the cell and time-step arms.  The arm starts above the gap crossover (1.4 k*, k* = z_T / c_s):
     below it the constitutive relation fails in the density waves (docs/dsmc.md, "The gap crossover")."""
-    k_arm = tuple(float(k) for k in k_arm)
-    if len(k_arm) != 3 or 0.2 not in k_arm:
-        raise ValueError(f"k_arm must hold three k l values, 0.2 (the base of the cell and time-step arms) among "
-                         f"them, got {k_arm}")
-    lo, *rest = sorted(k_arm)
-    return ((lo, 0.25, 0.1, float(waves_lo)), *((k, 0.25, 0.1, float(waves_k)) for k in rest),
-            (0.2, 0.5, 0.1, float(waves_dx)), (0.2, 1.0, 0.1, float(waves_dx)),
-            (0.2, 0.25, 0.2, float(waves_dt)), (0.2, 0.25, 0.4, float(waves_dt)))
+    from .. import config
+    from ..dsmc.inhomogeneous import star_design
+
+    k_arm = tuple(sorted(float(k) for k in k_arm))
+    base = (0.2, min(config.DSMC_HEAT_CELLS), min(config.DSMC_HEAT_DTS))
+    if len(k_arm) != 3 or base[0] not in k_arm:
+        raise ValueError(f"k_arm must hold three k l values, {base[0]:g} (the base of the cell and time-step arms) "
+                         f"among them, got {k_arm}")
+
+    def waves(k, dx, dt):
+        if dx != base[1]:
+            return waves_dx
+        if dt != base[2]:
+            return waves_dt
+        return waves_lo if k == k_arm[0] else waves_k
+
+    return tuple((*p, float(waves(*p))) for p in star_design(k_arm, config.DSMC_HEAT_CELLS, config.DSMC_HEAT_DTS, base))
 
 
 #: The default heat star: the first k arm (k l = 0.1, 0.15, 0.2, below every gap crossover of alpha >= 0.9 in
