@@ -135,8 +135,9 @@ DSMC_HEAT_FLUX_SKIP = 2.0
 DSMC_HEAT_PLAIN_SKIP = 10.0
 #: The k arms of the heat stars (k l).  A star takes the first arm whose smallest k is at least
 #: DSMC_HEAT_CROSSOVER times the gap crossover k* = z_T / c_s (deltagas.dsmc.heat.heat_k_arm): below about
-#: 1.2 k* the density waves' heat flux departs from the constitutive relation in the particles, and the k
-#: extrapolation of kappa_bar follows it (docs/dsmc.md, "The gap crossover").  Over k l = 0.15-0.3 the linear
+#: 1.2 k* the density waves' heat flux departs from the linear constitutive relation in the particles at the
+#: amplitude DSMC_HEAT_AMPLITUDE (a non-linear effect, ~A^2), and the k extrapolation of kappa_bar follows it
+#: (docs/dsmc.md, "The gap crossover").  Over k l = 0.15-0.3 the linear
 #: (k l)^2 extrapolation leaves about three times the curvature bias of 0.1-0.2 (docs/dsmc.md, "The k arm").
 DSMC_HEAT_K_ARMS = ((0.1, 0.15, 0.2), (0.15, 0.2, 0.3), (0.2, 0.3, 0.4))
 DSMC_HEAT_CROSSOVER = 1.4

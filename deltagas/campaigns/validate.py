@@ -49,7 +49,8 @@ def heat_star(k_arm, waves_lo: float = 1.0, waves_k: float = 1.0, waves_dx: floa
     weights dx0^2 / dx^2, dt0^2 / dt^2).  The waves of a point are the spec's ``kicks`` times its factor:
     ``waves_lo`` at the smallest k (it fixes the intercept), ``waves_k`` at the other two, ``waves_dx`` and
     ``waves_dt`` on the cell and time-step arms.  The arm starts above the gap crossover (1.4 k*, k* = z_T / c_s):
-    below it the constitutive relation fails in the density waves (docs/dsmc.md, "The gap crossover")."""
+    below it, at the waves' amplitude, the density waves leave the linear constitutive relation (docs/dsmc.md,
+    "The gap crossover")."""
     from .. import config
     from ..dsmc.inhomogeneous import star_design
 

@@ -114,8 +114,10 @@ def crossover_k_l(alpha, dim=2) -> float:
     Well above k* the sound is adiabatic and the temperature of a density wave is a small by-product of it;
     below k* the gap relaxes the compression heating faster than the sound oscillates, and the temperature of
     a density wave follows the compression, delta T/T ~ -(2/d) i k delta u / z_T.  Measured in the particles
-    (docs/dsmc.md, "The gap crossover"): the density waves' kappa_bar departs from the temperature waves' by
-    more than 3 sigma at k / k* <= 1.2 in every star (d = 2 and 3), and the two agree at k / k* >= 1.6."""
+    (docs/dsmc.md, "The gap crossover"): at the amplitude A = 0.2 the density waves' kappa_bar departs from the
+    temperature waves' by more than 3 sigma at k / k* <= 1.2 in every star (d = 2 and 3), and the two agree at
+    k / k* >= 1.48.  The departure is non-linear (it scales like A^2): there the linear signal that fixes kappa_bar
+    in a density wave, its compression-slaved temperature, is small."""
     alpha = check_alpha(alpha)
     dim = check_dim(dim)
     if alpha == 1.0:
