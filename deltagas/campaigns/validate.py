@@ -639,7 +639,9 @@ _SECTION_TEXT = {
     "DSMC heat": (
         "## DSMC: heat conductivity kappa_bar and diffusive conductivity mu_bar\n\n"
         "Temperature and density waves (delta T/T, delta n/n = +-0.2 cos kx, quiet starts) in the steady state of "
-        "the slab DSMC: (a) the heat and sound modes from 5 mean free times after the wave, the "
+        "the slab DSMC, at k l above 1.4 times the gap crossover k* = z_T / c_s (below it the density waves leave the "
+        "linear constitutive relation; docs/dsmc.md, 'The gap crossover'): (a) the heat and sound modes from 10 "
+        "mean free times after the wave, the "
         "fitted linearised Navier-Stokes matrix L(k) with the k = 0 gap z_T measured by uniform temperature "
         "changes, kappa_bar = -(L33 + z_T)/((2/d) c_kappa k^2); (b) the constitutive relation (2.27) from 2 mean "
         "free times, the measured heat flux (kinetic + collisional transfer) against the measured gradients "
@@ -647,7 +649,9 @@ _SECTION_TEXT = {
         "(the plain regression from 10 mean free times is the cross-check; docs/dsmc.md); combined with "
         "their jackknife covariance; every design point extrapolated to k, dx, dt -> 0. Theory: first-Sonine "
         "(4.3), (4.4) with the verified and with the printed nu_kappa (ap2.6); deviation in sigma from each. "
-        "Elastic disks: the converged Boltzmann kappa_bar = 1.0297 (Sonine series, deltagas.verify), mu_bar = 0."),
+        "Elastic disks: the converged Boltzmann kappa_bar = 1.0297 (Sonine series, deltagas.verify), mu_bar = 0. "
+        "The row 'density - temperature waves' tests (2.27) itself: method (b) on each wave kind alone, "
+        "extrapolated, must give one kappa_bar."),
     "MD steady": (
         "## Event-driven MD: dilute steady state\n\n"
         "Exact event-driven dynamics of Delta-model hard disks at packing fraction 0.01 (the Boltzmann limit "
