@@ -60,7 +60,7 @@ from ._kernels import (  # noqa: F401  (shared layout and physics)
     P_SIGMA, S_COLL, S_EVENTS, S_RENORM, S_PROMOTE, S_SINCE, S_SINCE_SORT, S_SORTS, S_STALE, S_STATUS, ST_COLLAPSE,
     ST_EVENTS, ST_OVERLAP, ST_TIME, TL, VX, VY, VZ, W_SX, W_SY, W_SZ, W_TC, W_TL, W_C, W_VX, W_VY, W_VZ, W_X,
     W_Y, W_Z, X, Y, Z, _JIT, _sync, collide_pair, collision_guards, contact_times, gather_into, permute_records,
-    stencil_cell, wrap_and_bin,
+    stencil_cell, wrap_and_bin, wrap_cell,
     record_pair, shift_origin, stream_all, tree_fill, tree_update,
 )
 
@@ -525,25 +525,33 @@ def shift_table(box):
 @njit(inline="always")
 def collect(i, px, py, pz, cx, cy, cz, CP, CN, box, nc, offs, rl2, TMP):
     """Entries (k << 5 | image code) of every particle k != i whose shell centre is closer than r_list
-    (rl2 = r_list^2) to the point p (i's new centre, in cell (cx, cy, cz)), from the 3^d cells around it.
-    Returns their number; stops storing past ``TMP.shape[0]`` (the caller then widens the lists)."""
+    (rl2 = r_list^2) to the point p (i's new centre, in cell (cx, cy, cz)), from the 3^d cells around it
+    (in the order of ``offs``: z slowest, x fastest).  Returns their number; the first
+    ``TMP.shape[0] - 1`` are stored (the last slot is scratch; the caller widens the lists if more are
+    found).  Each axis is wrapped once, and the candidates are tested without a branch: every one is
+    written to the next free slot, which advances only if it is kept."""
     m = 0
-    cap = TMP.shape[0]
-    for r in range(offs.shape[0]):
-        c, ix, iy, iz = stencil_cell(cx, cy, cz, offs[r, 0], offs[r, 1], offs[r, 2], nc)
-        code = (ix + 1) + 3 * (iy + 1) + 9 * (iz + 1)
-        qx = px - ix * box[0]
-        qy = py - iy * box[1]
+    last = TMP.shape[0] - 1
+    nz = 3 if offs.shape[0] == 27 else 1
+    for rz in range(nz):
+        wz, iz = wrap_cell(cz + offs[9 * rz, 2], nc[2])
         qz = pz - iz * box[2]
-        for s in range(CN[c]):
-            dx = qx - CP[c, s, 0]
-            dy = qy - CP[c, s, 1]
-            dz = qz - CP[c, s, 2]
-            k = np.int64(CP[c, s, 3])
-            if dx * dx + dy * dy + dz * dz < rl2 and k != i:
-                if m < cap:
-                    TMP[m] = (np.int32(k) << CODE_SHIFT) | code
-                m += 1
+        for ry in range(3):
+            wy, iy = wrap_cell(cy + ry - 1, nc[1])
+            qy = py - iy * box[1]
+            row = nc[0] * (wy + nc[1] * wz)
+            for rx in range(3):
+                wx, ix = wrap_cell(cx + rx - 1, nc[0])
+                c = wx + row
+                code = (ix + 1) + 3 * (iy + 1) + 9 * (iz + 1)
+                qx = px - ix * box[0]
+                for s in range(CN[c]):
+                    dx = qx - CP[c, s, 0]
+                    dy = qy - CP[c, s, 1]
+                    dz = qz - CP[c, s, 2]
+                    k = np.int64(CP[c, s, 3])
+                    TMP[min(m, last)] = (np.int32(k) << CODE_SHIFT) | code
+                    m += (dx * dx + dy * dy + dz * dz < rl2) & (k != i)
     return m
 
 
@@ -670,18 +678,24 @@ def rebuild(i, R, E, I, NB, CP, CN, box, clen, nc, offs, rl2, TMP, ADD):
     m = collect(i, x, y, z, c0, c1, c2, CP, CN, box, nc, offs, rl2, TMP)
     if m > cap:
         return GROW_LISTS
-    # room for the new entries in every new partner's list?  (count them in its length, undo on failure)
+    # the new partners (entries not in the old list, in list order) into ADD
     n_old = NB[i, 0]
+    n_add = 0
+    for q in range(m):
+        e = TMP[q]
+        known = False
+        for p in range(1, n_old + 1):
+            known |= NB[i, p] == e
+        ADD[n_add] = e
+        n_add += not known
+    # room for them in every new partner's list?  (count them in its length, undo)
     ok = True
-    for q in range(m):
-        if not _has(NB[i], 1, n_old + 1, TMP[q]):
-            k = TMP[q] >> CODE_SHIFT
-            NB[k, 0] += 1
-            if NB[k, 0] > cap:
-                ok = False
-    for q in range(m):
-        if not _has(NB[i], 1, n_old + 1, TMP[q]):
-            NB[TMP[q] >> CODE_SHIFT, 0] -= 1
+    for q in range(n_add):
+        k = ADD[q] >> CODE_SHIFT
+        NB[k, 0] += 1
+        ok &= NB[k, 0] <= cap
+    for q in range(n_add):
+        NB[ADD[q] >> CODE_SHIFT, 0] -= 1
     if not ok:
         return GROW_LISTS
     # commit: partners gone, partners new, i's list, the wrapped position as the new centre, its cell
@@ -689,16 +703,12 @@ def rebuild(i, R, E, I, NB, CP, CN, box, clen, nc, offs, rl2, TMP, ADD):
         e = NB[i, q]
         if not _has(TMP, 0, m, e):
             _drop(e >> CODE_SHIFT, (np.int32(i) << CODE_SHIFT) | (26 - (e & CODE_MASK)), NB)
-    n_add = 0
-    for q in range(m):
-        e = TMP[q]
-        if not _has(NB[i], 1, n_old + 1, e):
-            k = e >> CODE_SHIFT
-            nk = NB[k, 0] + 1
-            NB[k, nk] = (np.int32(i) << CODE_SHIFT) | (26 - (e & CODE_MASK))
-            NB[k, 0] = nk
-            ADD[n_add] = e
-            n_add += 1
+    for q in range(n_add):
+        e = ADD[q]
+        k = e >> CODE_SHIFT
+        nk = NB[k, 0] + 1
+        NB[k, nk] = (np.int32(i) << CODE_SHIFT) | (26 - (e & CODE_MASK))
+        NB[k, 0] = nk
     for q in range(m):
         NB[i, q + 1] = TMP[q]
     NB[i, 0] = m
