@@ -14,16 +14,16 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 
 
-@intrinsic
-def prefetch(typingctx, arr, idx):
-    """Software prefetch (read, high locality) of ``arr[idx]`` (1-d) or of row ``arr[idx]`` (n-d)."""
-    sig = types.void(arr, idx)
-
+def _prefetch_codegen(ncols):
+    """Code of a prefetch of the element whose first ``1 + ncols`` indices are the call's index arguments
+    (the rest 0)."""
     def codegen(context, builder, signature, args):
-        aryty, idxty = signature.args
+        aryty = signature.args[0]
+        idxty = signature.args[1]
         ary = context.make_array(aryty)(context, builder, args[0])
         zero = context.get_constant(idxty, 0)
-        ptr = cgutils.get_item_pointer(context, builder, aryty, ary, [args[1]] + [zero] * (aryty.ndim - 1),
+        idx = [context.cast(builder, a, t, idxty) for a, t in zip(args[1:], signature.args[1:])]
+        ptr = cgutils.get_item_pointer(context, builder, aryty, ary, idx + [zero] * (aryty.ndim - 1 - ncols),
                                        wraparound=False)
         i8p = ir.IntType(8).as_pointer()
         fnty = ir.FunctionType(ir.VoidType(), [i8p, ir.IntType(32), ir.IntType(32), ir.IntType(32)])
@@ -32,9 +32,25 @@ def prefetch(typingctx, arr, idx):
         builder.call(fn, [builder.bitcast(ptr, i8p), ir.Constant(i32, 0), ir.Constant(i32, 3), ir.Constant(i32, 1)])
         return context.get_dummy_value()
 
-    return sig, codegen
+    return codegen
+
+
+@intrinsic
+def prefetch(typingctx, arr, idx):
+    """Software prefetch (read, high locality) of ``arr[idx]`` (1-d) or of row ``arr[idx]`` (n-d)."""
+    return types.void(arr, idx), _prefetch_codegen(0)
+
+
+@intrinsic
+def prefetch_at(typingctx, arr, idx, col):
+    """Software prefetch of ``arr[idx, col]`` (2-d) or of the start of ``arr[idx, col]`` (n-d, n > 2): a
+    later cache line of a long row."""
+    return types.void(arr, idx, col), _prefetch_codegen(1)
 
 
 if numba.config.DISABLE_JIT:  # pure-Python runs (coverage): an intrinsic cannot run there; a hint may vanish
     def prefetch(arr, idx):  # noqa: F811
+        """No-op stand-in of the prefetch hint under NUMBA_DISABLE_JIT=1."""
+
+    def prefetch_at(arr, idx, col):  # noqa: F811
         """No-op stand-in of the prefetch hint under NUMBA_DISABLE_JIT=1."""

@@ -53,7 +53,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .._prefetch import prefetch
+from .._prefetch import prefetch, prefetch_at
 from ._kernels import (  # noqa: F401  (shared layout and physics)
     F_MINC, F_T, I_CHECK, I_COLLAPSE_COUNT, I_CX, I_CY, I_CZ, I_CID, I_FAST, I_ID, I_IX, I_PRV, I_RENORM_EVERY,
     I_SORT_EVERY, INF, NF, NIPAR, NPAR, NS, NW, P_ALPHA, P_COLLAPSE_TAU, P_DELTA, P_MASS, P_OVERLAP_TOL,
@@ -350,6 +350,7 @@ def _prefetch_partners(p, R, E, I, NB, CP, CN, nc, offs):
             c = stencil_cell(np.int64(I[p, I_CX]), np.int64(I[p, I_CY]), np.int64(I[p, I_CZ]), offs[r, 0], offs[r, 1],
                              offs[r, 2], nc)[0]
             prefetch(CP, c)
+            prefetch_at(CP, c, 2)  # the entries past the first two (32 bytes each) are on the next line
             prefetch(CN, c)
 
 
