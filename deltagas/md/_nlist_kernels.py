@@ -336,16 +336,20 @@ def _prefetch_next(p, R, E, I, NB, CQ):
 
 
 @njit(inline="always")
-def _prefetch_partners(p, R, E, I, NB, CP, CN, nc, offs):
-    """Hint the records that the next event (of particle p) will read: its neighbours' and partner's, and
-    for a shell exit the cells around its shell centre (where the new centre almost always is)."""
-    for q in range(1, NB[p, 0] + 1):
-        prefetch(R, NB[p, q] >> CODE_SHIFT)
+def _prefetch_partners(p, R, E, I, NB, CQ, CP, CN, nc, offs):
+    """Hint the records that the next event (of particle p) will read: for a collision its neighbours'
+    positions and its partner's records, for a shell exit its neighbours' lists (those no longer listed
+    drop p) and the cells around its shell centre (where the new centre almost always is)."""
     if I[p, I_TYPE] == EV_COLL:
+        for q in range(1, NB[p, 0] + 1):
+            prefetch(R, NB[p, q] >> CODE_SHIFT)
         j = I[p, I_PART] >> CODE_SHIFT
         prefetch(E, j)
         prefetch(NB, j)
+        prefetch(CQ, j)
     else:
+        for q in range(1, NB[p, 0] + 1):
+            prefetch(NB, NB[p, q] >> CODE_SHIFT)
         for r in range(offs.shape[0]):
             c = stencil_cell(np.int64(I[p, I_CX]), np.int64(I[p, I_CY]), np.int64(I[p, I_CZ]), offs[r, 0], offs[r, 1],
                              offs[r, 2], nc)[0]
@@ -852,7 +856,7 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par
                 _prefetch_next(nx, R, E, I, NB, CQ)
             nx = _peek(tree, T, HI, S)
             if nx >= 0:
-                _prefetch_partners(nx, R, E, I, NB, CP, CN, nc, offs)
+                _prefetch_partners(nx, R, E, I, NB, CQ, CP, CN, nc, offs)
         t = te
         nev += 1
         S[S_EVENTS] += 1
