@@ -165,6 +165,42 @@ def test_lists_are_all_pairs_within_r_list_after_many_rebuilds(dim, phi, shell, 
     assert e.counters["exits"] > 3000 and e.counters["sorts"] >= 1
 
 
+@pytest.mark.parametrize("ncells", [None, 2])
+def test_candidate_scan_matches_all_pairs_and_counts_past_a_full_buffer(dim, ncells):
+    """The cell scan of a list rebuild (:func:`collect`) at arbitrary points: the entries it keeps are
+    exactly the centres (and images) within r_list of the point, the particle itself left out; with a
+    buffer too short it still counts them all and stores the first ones of the full scan unchanged (the
+    buffer's last slot is scratch)."""
+    conf = random_configuration(150 if dim == 2 else 200, 0.3, dim, seed=5, melt=2)
+    kw = {} if ncells is None else {"cell_min": conf.box[0] / (ncells + 0.5),
+                                    "shell": min(conf.box[0] / (ncells + 0.5), 2.5)}
+    e = EventDrivenMD.from_configuration(conf, alpha=0.9, delta=0.2, engine="lists", **kw)
+    d, rl2 = e.dim, e._par[L.P_RLIST2]
+    c = e.E[:, L.CX:L.CX + d]
+    rng = np.random.default_rng(4)
+    for i in rng.choice(e.n, 25, replace=False):
+        p = np.zeros(3)
+        p[:d] = rng.uniform(0.0, 1.0, d) * e.box
+        cell = np.minimum((p / e._clen).astype(np.int64), e.nc - 1)
+        want = set()
+        for o in itertools.product((-1, 0, 1), repeat=d):
+            diff = p[:d] - (c + np.array(o) * e.box)
+            for k in np.nonzero(np.sum(diff * diff, axis=1) < rl2)[0]:
+                if k != i:
+                    want.add((int(k), o))
+        TMP = np.full(4 * e.NB.shape[1] + 1, -7, dtype=np.int32)
+        m = L.collect(i, p[0], p[1], p[2], cell[0], cell[1], cell[2], e.CP, e.CN, e._box3, e.nc, e._offs, rl2,
+                      TMP)
+        got = {(int(x) >> L.CODE_SHIFT, tuple((int(x) & L.CODE_MASK) // 3 ** a % 3 - 1 for a in range(d)))
+               for x in TMP[:m]}
+        assert m == len(want) and got == want
+        if m >= 2:
+            short = np.full(m - 1, -7, dtype=np.int32)  # room for m - 2 entries and the scratch slot
+            assert L.collect(i, p[0], p[1], p[2], cell[0], cell[1], cell[2], e.CP, e.CN, e._box3, e.nc, e._offs,
+                             rl2, short) == m
+            assert np.array_equal(short[:m - 2], TMP[:m - 2])
+
+
 def test_shell_exit_time_is_where_the_particle_reaches_the_shell(dim):
     rng = np.random.default_rng(2)
     R = np.zeros((200, L.NEV))
