@@ -19,7 +19,7 @@ def _prefetch_codegen(ncols):
     (the rest 0)."""
     def codegen(context, builder, signature, args):
         aryty = signature.args[0]
-        idxty = signature.args[1]
+        idxty = types.intp
         ary = context.make_array(aryty)(context, builder, args[0])
         zero = context.get_constant(idxty, 0)
         idx = [context.cast(builder, a, t, idxty) for a, t in zip(args[1:], signature.args[1:])]
