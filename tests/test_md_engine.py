@@ -127,13 +127,16 @@ def test_overlapping_approaching_pair_collides_at_once(eng):
     assert np.all(e._predicted_collisions() == 0.0)
     e.run(events=1)
     assert e.n_collisions == 1 and e.collision_log()["t"][0] == 0.0
-    # the lists engine with a shell of 9.5 sigma lists the image 9 sigma away (and its partner itself)
-    e2 = EventDrivenMD(pos, [[-1.0, 0.0], [1.0, 0.0]], box, engine=eng, **({"shell": 9.5} if eng == "lists" else {}))
-    assert e2._predicted_collisions().min() == pytest.approx(4.0)  # only through the periodic image, at t = 4
+    # receding: no collision now; they meet through the periodic image at t = 4 (the lists engine asked for a
+    # shell of 9.5 sigma gets max_shell(10) = 3, and finds that image after its shell exits)
+    e2 = EventDrivenMD(pos, [[-1.0, 0.0], [1.0, 0.0]], box, engine=eng, log_collisions=4,
+                       **({"shell": 9.5} if eng == "lists" else {}))
+    if eng != "lists":
+        assert e2._predicted_collisions().min() == pytest.approx(4.0)  # only through the periodic image
     e2.run(3.9)
     assert e2.n_collisions == 0
     e2.run(0.2)
-    assert e2.n_collisions == 1
+    assert e2.n_collisions == 1 and e2.collision_log()["t"][0] == pytest.approx(4.0)
 
 
 # ------------------------------------------------------------------------------------ brute force
@@ -290,6 +293,20 @@ def test_every_event_is_the_next_collision_of_the_all_pairs_reference(dim, alpha
     r = shadow_check(dim, alpha, delta, collisions=400 if dim == 3 else 800)
     assert r["collisions"] >= 400 and r["exits"] > r["collisions"] // 2
     assert r["max_dt"] < 1e-10 and r["max_dx"] < 1e-10
+
+
+def test_small_boxes_cap_the_shell_so_that_listed_pairs_keep_their_nearest_image(dim):
+    """A listed pair stays within 2 r_list - sigma between rebuilds; the lists engine caps r_list so that this is
+    below L/2 (:func:`deltagas.md.engine.max_shell`), whatever shell is asked for; large boxes keep theirs."""
+    from deltagas.md import EventDrivenMD, random_configuration
+    from deltagas.md.engine import max_shell
+
+    small = random_configuration(30, 0.2, dim, seed=11, melt=3)
+    e = EventDrivenMD.from_configuration(small, engine="lists", shell=4.0)
+    L = float(small.box.min())
+    assert e.shell == pytest.approx(max_shell(L)) and 2 * e.shell - 1 < L / 2 < 2 * 4.0 - 1
+    big = random_configuration(2000, 0.2, dim, seed=11, melt=3)
+    assert EventDrivenMD.from_configuration(big, engine="lists", shell=2.0).shell == 2.0
 
 
 @pytest.mark.slow

@@ -277,7 +277,9 @@ def test_full_lists_and_cells_are_widened(dim):
 
 
 def test_shell_is_reduced_to_fit_small_boxes():
+    from deltagas.md.engine import max_shell
+
     e = NeighbourListMD([[0.5, 0.5], [1.75, 1.75]], [[1.0, 0.0], [0.0, 1.0]], 2.5, shell=4.0)
-    assert e.shell < 2.5 and math.isclose(e.shell, 2.5, rel_tol=1e-5)
+    assert math.isclose(e.shell, max_shell(2.5), rel_tol=1e-6) and 2 * e.shell - 1 < 2.5 / 2
     e.run(10.0)
     assert e.min_distance()[0] >= 1.0 - 1e-10

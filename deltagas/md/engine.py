@@ -120,6 +120,19 @@ def _auto_engine(args, kw):
         return "lists"
 
 
+def max_shell(box_over_sigma):
+    """The largest shell (r_list / sigma) a box of side L = ``box_over_sigma`` sigma admits: L/4 + 1/2 (less a
+    round-off margin).
+
+    A listed pair is at most r_list apart (in its listed image) at a rebuild, and each particle moves at most
+    (r_list - sigma)/2 from its centre before its own rebuild, so the pair stays within 2 r_list - sigma.  Below
+    L/2 that image is the nearest one throughout, and it is the one that collides.  Above it the nearest image
+    can flip between rebuilds: a rebuild that wraps a particle into the box then finds the same image code in
+    the new frame for the other image, keeps the entry as known, and the collision through it is missed
+    (seen in a 30-particle box, L = 4.28 sigma, with the 3D shell 2.0; docs/md.md, "Tests")."""
+    return (0.25 * float(box_over_sigma) + 0.5) * (1.0 - 1e-9)
+
+
 def default_shell(phi, dim):
     """Neighbour-list radius / sigma of the lists engine at packing fraction phi: ``config.MD_SHELL[dim]``
     interpolated linearly in phi (constant beyond its ends)."""
@@ -643,7 +656,8 @@ class NeighbourListMD(EventDrivenMD):
     from that centre (then its list is rebuilt); Paul's bucketed calendar (``calendar="buckets"``, about
     ``bucket_events`` events per bucket; ``"tree"`` uses the cell engine's tournament tree instead); the
     shell centres are binned in cells of side >= max(r_list, ``cell_min`` sigma) scanned only at
-    rebuilds; storage re-sorted in Morton order.  In boxes shorter than r_list the shell is reduced to fit.
+    rebuilds; storage re-sorted in Morton order.  In small boxes the shell is reduced to :func:`max_shell`,
+    so that every listed pair keeps one nearest image between rebuilds.
     """
 
     ENGINE = "lists"
@@ -659,7 +673,7 @@ class NeighbourListMD(EventDrivenMD):
         shell = check_positive(shell, "shell")
         if not shell > 1.0:
             raise ValueError(f"shell (neighbour-list radius / sigma) must be > 1, got {shell:g}")
-        shell = min(shell, float(self.box.min()) / self.sigma * (1.0 - 1e-6))
+        shell = min(shell, max_shell(float(self.box.min()) / self.sigma))
         calendar = config.MD_CALENDAR if calendar is None else calendar
         if calendar not in ("buckets", "tree"):
             raise ValueError(f"calendar must be 'buckets' or 'tree', got {calendar!r}")
