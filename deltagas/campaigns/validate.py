@@ -70,8 +70,8 @@ def heat_star(k_arm, waves_lo: float = 1.0, waves_k: float = 1.0, waves_dx: floa
     return tuple((*p, float(waves(*p))) for p in star_design(k_arm, config.DSMC_HEAT_CELLS, config.DSMC_HEAT_DTS, base))
 
 
-#: The default heat star: the first k arm (k l = 0.1, 0.15, 0.2, below every gap crossover of alpha >= 0.9 in
-#: d = 2) with twice the waves at k l = 0.1.
+#: The default heat star: the first k arm (k l = 0.1, 0.15, 0.2, above the gap crossover for alpha >= 0.9 in
+#: d = 2 and 3) with twice the waves at k l = 0.1.
 HEAT_STAR = heat_star(heat_k_arm(1.0, 2), 2.0)
 HEAT_QUICK = ((0.2, 0.25, 0.1), (0.3, 0.25, 0.1))
 
