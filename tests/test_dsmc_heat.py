@@ -419,7 +419,6 @@ def test_kinetic_model_with_a_density_driven_flux_gives_one_kappa_for_both_wave_
     from deltagas import steady_state
     from deltagas.dsmc.kinetic_model import model_coefficients, model_waves
     from deltagas.dsmc.observables import mean_free_path
-    from deltagas.theory import conductivity_unit
 
     alpha, mu = 0.8, -0.085
     st = steady_state(alpha, dim, theory="second-sonine")
@@ -435,9 +434,6 @@ def test_kinetic_model_with_a_density_driven_flux_gives_one_kappa_for_both_wave_
         if kl == 0.03:
             assert est["kappa_bar_flux"] == pytest.approx(exact["kappa_bar"], rel=5e-3)
             assert est["mu_bar_flux"] == pytest.approx(mu, abs=3e-3)
-        win = t >= config.DSMC_HEAT_FLUX_SKIP - 1e-9
-        ck = -1j * k * conductivity_unit(dim)
-        single = [C.regress_transient([w["q"][win] / ck], [[w["T"][win], w["n"][win], 1j * k * w["u"][win]]],
-                                      [t[win]])[0] for w in waves.values()]
-        assert single[0][0] == pytest.approx(single[1][0], rel=2e-3), kl  # kappa_bar: temperature vs density waves
-        assert single[0][1] == pytest.approx(single[1][1], abs=2e-3), kl  # mu_bar
+        # method (b) on the temperature waves alone against the density waves alone
+        assert est["kappa_bar_flux_temperature"] == pytest.approx(est["kappa_bar_flux_density"], rel=2e-3), kl
+        assert est["mu_bar_flux_temperature"] == pytest.approx(est["mu_bar_flux_density"], abs=2e-3), kl

@@ -495,7 +495,8 @@ def fit_averaged(series, t, tw, k_red, ref, windows, scale, guess):
     mode window from its start; ``windows``: the boolean masks of t for method (a), for method (b) (with the
     transient) and for the plain regression; ``scale``, ``guess``: as for :func:`fit_modes`.  Returns
     (L parameters, mode-fit rms, (kappa_bar, mu_bar, beta_u) with the transient, its rate in 1/tau, the plain
-    (kappa_bar, mu_bar, beta_u), NaN where its window has < 4 samples)."""
+    (kappa_bar, mu_bar, beta_u), NaN where its window has < 4 samples, and method (b) on each wave kind alone at
+    that rate: one (kappa_bar, mu_bar, beta_u) per kind of :data:`HEAT_WAVES`)."""
     from ..theory import conductivity_unit
 
     win, fwin, pwin = windows
@@ -506,12 +507,14 @@ def fit_averaged(series, t, tw, k_red, ref, windows, scale, guess):
     regs = lambda w, m: [series[w]["T"][m], series[w]["n"][m], 1j * k_red * series[w]["u"][m]]  # noqa: E731
     fl, rate = regress_transient([series[w]["q"][fwin] / ck for w in HEAT_WAVES], [regs(w, fwin) for w in HEAT_WAVES],
                                  [t[fwin]] * len(HEAT_WAVES))
+    single = [regress_transient([series[w]["q"][fwin] / ck], [regs(w, fwin)], [t[fwin]], rate=rate)[0]
+              for w in HEAT_WAVES]
     if np.count_nonzero(pwin) >= 4:
         cat = lambda q: np.concatenate([series[w][q][pwin] for w in HEAT_WAVES])  # noqa: E731
         plain = _regress(cat("q") / ck, [cat("T"), cat("n"), 1j * k_red * cat("u")])
     else:
         plain = np.full(3, math.nan)
-    return p, rms, fl, rate, plain
+    return p, rms, fl, rate, plain, single
 
 
 def estimate_averaged(alpha, dim, k_red, t, series, z_T=0.0, t_skip=None, decays=None, t_flux=None, t_plain=None,
@@ -521,7 +524,8 @@ def estimate_averaged(alpha, dim, k_red, t, series, z_T=0.0, t_skip=None, decays
     :func:`heat_point` (defaults from config) and the mode fit's noise scale taken from the series themselves.
     ``temperature_ratio``: T/T_ref of the series (it sets the reduced times).  Returns a dict of floats:
     kappa_bar_modes, mu_bar_modes, kappa_bar_flux, mu_bar_flux, burnett_u, transient_rate (1/tau),
-    kappa_bar_flux_plain, mu_bar_flux_plain."""
+    kappa_bar_flux_plain, mu_bar_flux_plain, and method (b) on each wave kind alone, kappa_bar_flux_temperature,
+    mu_bar_flux_temperature, kappa_bar_flux_density, mu_bar_flux_density."""
     from ..theory import conductivity_unit
 
     d = check_dim(dim)
@@ -539,12 +543,15 @@ def estimate_averaged(alpha, dim, k_red, t, series, z_T=0.0, t_skip=None, decays
     scale = np.array([np.std(np.concatenate([series[w][q][win] for w in HEAT_WAVES]).view(float))
                       for q in ("n", "u", "T")]) + 1e-300
     guess = [-(ref.D * k_red**2 + z_T), -ref.M * k_red**2, -ref.nu_l * k_red**2, ref.b]
-    p, _, fl, rate, plain = fit_averaged(series, t, tw, k_red, ref, (win, sel(t_flux), sel(t_plain)), scale, guess)
+    p, _, fl, rate, plain, single = fit_averaged(series, t, tw, k_red, ref, (win, sel(t_flux), sel(t_plain)), scale,
+                                                 guess)
     unit = 2.0 / d * conductivity_unit(d) * k_red**2
     return {"kappa_bar_modes": float(-(p[0] + z_T) / unit), "mu_bar_modes": float(-p[1] / unit),
             "kappa_bar_flux": float(fl[0]), "mu_bar_flux": float(fl[1]), "burnett_u": float(fl[2]),
             "transient_rate": float(rate), "kappa_bar_flux_plain": float(plain[0]),
-            "mu_bar_flux_plain": float(plain[1])}
+            "mu_bar_flux_plain": float(plain[1]),
+            **{f"{q}_flux_{w}": float(b[i]) for w, b in zip(HEAT_WAVES, single)
+               for i, q in enumerate(("kappa_bar", "mu_bar"))}}
 
 
 def _combine(a_full, a_loo, b_full, b_loo, extra_var_a=0.0):
@@ -692,7 +699,7 @@ def heat_point(alpha, dim=2, k_l=0.2, cell=None, dt=None, *, delta=None, per_cel
         # (a) the modes, (b) with the transient and the plain regression: the regressions are on the ensemble
         # averages (per replica the flux noise is correlated with the temperature fluctuation it has just caused,
         # a bias that would not shrink with more replicas)
-        p, rms, fl, lam, plain = fit_averaged(full_avg, t, tw, k_red, ref, (win, fwin, pwin), scale, guess)
+        p, rms, fl, lam, plain, single = fit_averaged(full_avg, t, tw, k_red, ref, (win, fwin, pwin), scale, guess)
         eig = np.linalg.eigvals(_model_matrix(ref, k_red, *p))
         order = np.argsort(np.abs(eig.imag))
         heat, snd = eig[order[0]], eig[order[-1]]
@@ -700,17 +707,15 @@ def heat_point(alpha, dim=2, k_l=0.2, cell=None, dt=None, *, delta=None, per_cel
         regs = [cat("T"), cat("n"), 1j * k_red * cat("u")]
         fa = {w: {q: v[fwin] for q, v in a.items()} for w, a in full_avg.items()}
         fregs = {w: [fa[w]["T"], fa[w]["n"], 1j * k_red * fa[w]["u"]] for w in HEAT_WAVES}
-        fy = {w: fa[w]["q"] / ck for w in HEAT_WAVES}
         tf = [t[fwin]] * len(HEAT_WAVES)
         kin, _ = regress_transient([fa[w]["q_kin"] / ck for w in HEAT_WAVES], [fregs[w] for w in HEAT_WAVES], tf,
                                    rate=lam)
-        single = [regress_transient([fy[w]], [fregs[w]], tf[:1], rate=lam)[0][0] for w in HEAT_WAVES]
         src = _regress(cat("source") / (-0.5 * d), regs)
         fl4 = _regress((cat("q_kin") + cat("q_col")) / ck, regs + [cat("a2")])
         single4 = [_regress((avg[w]["q_kin"] + avg[w]["q_col"]) / ck,
                             [avg[w]["T"], avg[w]["n"], 1j * k_red * avg[w]["u"], avg[w]["a2"]])[0] for w in HEAT_WAVES]
         return np.array([*p, -heat.real, -snd.real, abs(snd.imag), fl[0], fl[1], fl[2], kin[0] / fl[0],
-                         src[0], src[1], src[2], *single, fl4[0], *single4, fl4[3], lam, plain[0], plain[1]]), rms
+                         src[0], src[1], src[2], *(b[0] for b in single), fl4[0], *single4, fl4[3], lam, plain[0], plain[1]]), rms
 
     allr = np.arange(replicas)
     full, rms = estimates(allr)
