@@ -50,7 +50,7 @@ def _bounds(vr, off, wsum, n_cells):
     s = 0.0
     for c in range(n_cells):
         if off[c + 1] - off[c] >= 2:
-            wx, wy, wz, smax = K._cell_bound(vr, off[c], off[c + 1] - off[c], wsum, c)
+            wx, wy, wz, smax = K._cell_bound(vr, off[c], off[c + 1] - off[c], wsum, c, vr.shape[1])
             s += wx + smax
     return s
 
@@ -121,7 +121,7 @@ def profile(n, dim, repeats):
     t["collide, k"] = _best(collide(k), repeats, reset)
     t["dt -> 0"] = _best(collide(0.0, 1e-9), repeats, reset)
     t["dt x 2"] = _best(collide(0.0, 2.0), repeats, reset)
-    pp = np.empty((2, 2 * K.PROBE_BLOCK))
+    pp = np.empty((K.PROBE_ROWS, 2 * K.PROBE_BLOCK))
     t["phases"] = _best(lambda: K._phases(xr, k, cs, sn, 0, N), repeats) / SAMPLE_EVERY
     t["probe pre"] = _best(lambda: K._probe(vr, cs, sn, out, MODES, True, 0, N, pp), repeats) / SAMPLE_EVERY
     t["probe post"] = _best(lambda: K._probe(vr, cs, sn, out, MODES, False, 0, N, pp), repeats) / SAMPLE_EVERY

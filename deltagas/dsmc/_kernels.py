@@ -526,14 +526,24 @@ def _cell_of(x, inv_dx, n_cells):
 
 @njit(cache=True)
 def _stream_sort_periodic(xr, vr, xo, vo, cell_of, cnt, off, wsum, dt, length, inv_dx, n_cells):
+    """:func:`_stream_sort_d` for d = vr.shape[1]."""
+    if vr.shape[1] == 2:
+        _stream_sort_d(xr, vr, xo, vo, cell_of, cnt, off, wsum, dt, length, inv_dx, n_cells, 2)
+    else:
+        _stream_sort_d(xr, vr, xo, vo, cell_of, cnt, off, wsum, dt, length, inv_dx, n_cells, 3)
+
+
+@njit(cache=True)
+def _stream_sort_d(xr, vr, xo, vo, cell_of, cnt, off, wsum, dt, length, inv_dx, n_cells, d):
     """Free streaming x += v_x dt in the periodic box [0, length) and a stable counting sort of the particles
     by slab into (xo, vo); off[c] is then the first particle of cell c and wsum[c] the sum of its velocities
     (added in the cell's order, as a loop over the sorted cell would add them).  (The geometry of the box
     lives here: walls or a second resolved direction change this function and the cell index.)
 
     ``cell_of`` (int32, N) is work space.  The position is wrapped by x - length floor(x / length) (then x >=
-    length is folded back); inside (0, length (1 - 2^-50)) that is x itself, taken without the division."""
-    N, d = vr.shape
+    length is folded back); inside (0, length (1 - 2^-50)) that is x itself, taken without the division.
+    ``d`` = vr.shape[1], a literal (2 or 3; see :func:`slab_chunk`)."""
+    N = vr.shape[0]
     inside = length * (1.0 - 2.0 ** -50)  # 0 < x < inside: x / length rounds below 1, floor 0, x unchanged
     for c in range(n_cells + 1):
         cnt[c] = 0
@@ -569,13 +579,18 @@ def _stream_sort_periodic(xr, vr, xo, vo, cell_of, cnt, off, wsum, dt, length, i
 def _phases(xr, k, cs, sn, i0, i1):
     """(cos, sin) of k x of the particles i0 .. i1 - 1 into cs, sn."""
     for i in range(i0, i1):
-        cs[i] = math.cos(k * xr[i])
-        sn[i] = math.sin(k * xr[i])
+        t = k * xr[i]
+        c = math.cos(t)  # both of one argument before the stores (which might alias xr): one sincos call
+        s = math.sin(t)
+        cs[i] = c
+        sn[i] = s
 
 
 #: Particles per block of :func:`_probe` (their velocities and phase powers stay in L1 over the modes); the
 #: sampled steps of :func:`slab_chunk` probe and collide groups of whole cells of at least this many particles.
 PROBE_BLOCK = 256
+#: Rows of the work space of :func:`_probe` (PROBE_ROWS, 2 PROBE_BLOCK): the phase powers and the weights.
+PROBE_ROWS = 8
 
 
 @njit(cache=True, inline="always")
@@ -599,28 +614,41 @@ def _add_phased(sr, si, w, pr, pim):
 
 @njit(cache=True)
 def _probe(vr, cs, sn, out, n_modes, pre, i_begin, i_end, pp):
+    """:func:`_probe_d` for d = vr.shape[1]."""
+    if vr.shape[1] == 2:
+        _probe_d(vr, cs, sn, out, n_modes, pre, i_begin, i_end, pp, 2)
+    else:
+        _probe_d(vr, cs, sn, out, n_modes, pre, i_begin, i_end, pp, 3)
+
+
+@njit(cache=True)
+def _probe_d(vr, cs, sn, out, n_modes, pre, i_begin, i_end, pp, d):
     """Fourier sums of the slab record (see the layout above) over the particles i_begin .. i_end - 1 added
     into ``out`` (the record of one sample, zeroed by the caller; the particles of a sample are added in
     order, in one call or in consecutive ranges): post-collision quantities and the sum of |v|^4, or
     (``pre``) the fluxes before the collisions.  Modes m >= 1 by powers of the mode-1 phase (cs - i sn).
-    ``pp`` (2, 2 PROBE_BLOCK) is work space.
+    ``pp`` (PROBE_ROWS, 2 PROBE_BLOCK) is work space; ``d`` = vr.shape[1], a literal (see :func:`slab_chunk`).
 
-    The particles are taken in blocks of PROBE_BLOCK (the last block of the range up to twice that), mode
-    after mode within a block, with the sums of the mode held in scalars (registers) over the block: every
-    sum still adds its terms in particle order, the same terms as a plain double loop (particles, then
-    modes) adding into ``out``.  Mode 0 (phase 1) adds the weights themselves (w * 1 = w); its imaginary
-    parts, sums of w * 0 = +-0 from +0, stay +0 untouched."""
-    d = vr.shape[1]
+    The particles are taken in blocks of PROBE_BLOCK (the last block of the range up to twice that).  A first
+    pass over a block adds mode 0 (phase 1: the weights themselves, w * 1 = w; its imaginary parts, sums of
+    w * 0 = +-0 from +0, stay +0 untouched) and stores the weights (v_x v_a, e v_x, e, e^2) in ``pp``; then
+    mode after mode, the phase powers and the flux sums in one pass and (not ``pre``) the other sums in a
+    second, with the sums of a pass held in scalars (registers) over the block.  Every sum still adds its
+    terms in particle order, the same terms (the same products, rounded once) as a plain double loop
+    (particles, then modes) adding into ``out``."""
     per = 4 * d + 7
     ppr = pp[0]  # the phase power of the current mode, per particle of the block
     ppi = pp[1]
+    wxx = pp[2]  # the weights v_x v_x, v_x v_y, v_x v_z, e v_x, e, e^2 of the block's particles
+    wxy = pp[3]
+    wxz = pp[4]
+    wex = pp[5]
+    we = pp[6]
+    wee = pp[7]
     v4 = out[SLAB_SUM_V4]
     i0 = i_begin
     while i0 < i_end:
         nb = i_end - i0 if i_end - i0 < 2 * PROBE_BLOCK else PROBE_BLOCK
-        for q in range(nb):
-            ppr[q] = 1.0
-            ppi[q] = 0.0
         for m in range(n_modes + 1):
             b = SLAB_NSCALAR + 2 * per * m
             o = b + 2 * (2 * d + 3) if pre else b + 2 * (d + 2)  # the flux sums v_x v_a, e v_x
@@ -636,13 +664,23 @@ def _probe(vr, cs, sn, out, n_modes, pre, i_begin, i_end, pp):
                 er, ei = out[b + 2 * (d + 1)], out[b + 2 * (d + 1) + 1]
                 e2r, e2i = out[b + 2 * (4 * d + 6)], out[b + 2 * (4 * d + 6) + 1]
             if m == 0:
-                for i in range(i0, i0 + nb):
-                    vx, vy, vz, v2, e = _probe_terms(vr, i, d)
-                    fxr += vx * vx
-                    fyr += vx * vy
+                for q in range(nb):
+                    vx, vy, vz, v2, e = _probe_terms(vr, i0 + q, d)
+                    ppr[q] = 1.0
+                    ppi[q] = 0.0
+                    w = vx * vx
+                    wxx[q] = w
+                    fxr += w
+                    w = vx * vy
+                    wxy[q] = w
+                    fyr += w
                     if d == 3:
-                        fzr += vx * vz
-                    fer += e * vx
+                        w = vx * vz
+                        wxz[q] = w
+                        fzr += w
+                    w = e * vx
+                    wex[q] = w
+                    fer += w
                     if not pre:
                         v4 += v2 * v2
                         nr += 1.0
@@ -651,7 +689,10 @@ def _probe(vr, cs, sn, out, n_modes, pre, i_begin, i_end, pp):
                         if d == 3:
                             vzr += vz
                         er += e
-                        e2r += e * e
+                        we[q] = e
+                        w = e * e
+                        wee[q] = w
+                        e2r += w
             else:
                 for q in range(nb):
                     i = i0 + q
@@ -659,21 +700,24 @@ def _probe(vr, cs, sn, out, n_modes, pre, i_begin, i_end, pp):
                     pr, pim = ppr[q] * cs[i] + ppi[q] * sn[i], ppi[q] * cs[i] - ppr[q] * sn[i]
                     ppr[q] = pr
                     ppi[q] = pim
-                    vx, vy, vz, v2, e = _probe_terms(vr, i, d)
-                    fxr, fxi = _add_phased(fxr, fxi, vx * vx, pr, pim)
-                    fyr, fyi = _add_phased(fyr, fyi, vx * vy, pr, pim)
+                    fxr, fxi = _add_phased(fxr, fxi, wxx[q], pr, pim)
+                    fyr, fyi = _add_phased(fyr, fyi, wxy[q], pr, pim)
                     if d == 3:
-                        fzr, fzi = _add_phased(fzr, fzi, vx * vz, pr, pim)
-                    fer, fei = _add_phased(fer, fei, e * vx, pr, pim)
-                    if not pre:
+                        fzr, fzi = _add_phased(fzr, fzi, wxz[q], pr, pim)
+                    fer, fei = _add_phased(fer, fei, wex[q], pr, pim)
+                if not pre:  # a second pass with the powers just stored: fewer live sums (no spills)
+                    for q in range(nb):
+                        i = i0 + q
+                        pr = ppr[q]
+                        pim = ppi[q]
                         nr += pr
                         ni += pim
-                        vxr, vxi = _add_phased(vxr, vxi, vx, pr, pim)
-                        vyr, vyi = _add_phased(vyr, vyi, vy, pr, pim)
+                        vxr, vxi = _add_phased(vxr, vxi, vr[i, 0], pr, pim)
+                        vyr, vyi = _add_phased(vyr, vyi, vr[i, 1], pr, pim)
                         if d == 3:
-                            vzr, vzi = _add_phased(vzr, vzi, vz, pr, pim)
-                        er, ei = _add_phased(er, ei, e, pr, pim)
-                        e2r, e2i = _add_phased(e2r, e2i, e * e, pr, pim)
+                            vzr, vzi = _add_phased(vzr, vzi, vr[i, 2], pr, pim)
+                        er, ei = _add_phased(er, ei, we[q], pr, pim)
+                        e2r, e2i = _add_phased(e2r, e2i, wee[q], pr, pim)
             out[o], out[o + 1], out[o + 2], out[o + 3] = fxr, fxi, fyr, fyi
             if d == 3:
                 out[o + 4], out[o + 5] = fzr, fzi
@@ -690,11 +734,11 @@ def _probe(vr, cs, sn, out, n_modes, pre, i_begin, i_end, pp):
 
 
 @njit(cache=True, inline="always")
-def _cell_bound(vr, start, n_c, wsum, c):
+def _cell_bound(vr, start, n_c, wsum, c, d):
     """Mean velocity (wx, wy, wz) of the particles vr[start:start + n_c] of cell c (wsum[c]: the sum of their
     velocities) and the exact bound of their speeds about it, max |v_i - w| (1 + 1e-12).  (Inlined, and no
-    view of wsum: a call per cell costs a third of the collision stage at 40 particles per cell.)"""
-    d = vr.shape[1]
+    view of wsum: a call per cell costs a third of the collision stage at 40 particles per cell.)  d =
+    vr.shape[1]."""
     wx = wsum[c, 0] / n_c
     wy = wsum[c, 1] / n_c
     wz = wsum[c, 2] / n_c if d == 3 else 0.0
@@ -709,10 +753,22 @@ def _cell_bound(vr, start, n_c, wsum, c):
 @njit(cache=True)
 def _collide_cells(vr, vflat, xr, off, wsum, c_begin, c_end, pair_rate, dt, alpha, delta, seed, tag_a, step, bi,
                    bj, bu, acc, k, dx, cph, tacc, cache_bytes):
+    """:func:`_collide_cells_d` for d = vr.shape[1]."""
+    if vr.shape[1] == 2:
+        _collide_cells_d(vr, vflat, xr, off, wsum, c_begin, c_end, pair_rate, dt, alpha, delta, seed, tag_a, step, bi,
+                         bj, bu, acc, k, dx, cph, tacc, cache_bytes, 2)
+    else:
+        _collide_cells_d(vr, vflat, xr, off, wsum, c_begin, c_end, pair_rate, dt, alpha, delta, seed, tag_a, step, bi,
+                         bj, bu, acc, k, dx, cph, tacc, cache_bytes, 3)
+
+
+@njit(cache=True)
+def _collide_cells_d(vr, vflat, xr, off, wsum, c_begin, c_end, pair_rate, dt, alpha, delta, seed, tag_a, step, bi,
+                     bj, bu, acc, k, dx, cph, tacc, cache_bytes, d):
     """The collisions of one step in the cells c_begin .. c_end - 1, cell after cell (cell c holds
     vr[off[c]:off[c + 1]], the sum of its velocities is wsum[c]): :func:`collide_group` with the cell's mean velocity and exact speed bound, Bird's pair rate, the group key = cell, and the
-    Fourier book-keeping (``k`` != 0) about the cell centre (c + 1/2) dx with the phases cph[c]."""
-    d = vr.shape[1]
+    Fourier book-keeping (``k`` != 0) about the cell centre (c + 1/2) dx with the phases cph[c].  ``d`` =
+    vr.shape[1], a literal (see :func:`slab_chunk`)."""
     n_cells = off.shape[0] - 1
     pre_p = hash3_prefix(seed, tag_a + TAG_PAIRS, step)  # the keys of cell c: hash4(seed, tag, step, c)
     pre_s = hash3_prefix(seed, tag_a + TAG_SIGMA, step)
@@ -725,7 +781,7 @@ def _collide_cells(vr, vflat, xr, off, wsum, c_begin, c_end, pair_rate, dt, alph
                 _prefetch(xr, i)
         if n_c < 2:
             continue
-        wx, wy, wz, smax = _cell_bound(vr, start, n_c, wsum, c)
+        wx, wy, wz, smax = _cell_bound(vr, start, n_c, wsum, c, d)
         collide_keyed(vr, vflat, start, n_c, d, wx, wy, wz, smax, pair_rate, dt, alpha, delta, hash4_tail(pre_p, c),
                       hash4_tail(pre_s, c), hash4_tail(pre_r, c), bi, bj, bu, acc, xr, k, (c + 0.5) * dx, cph[c], tacc,
                       cache_bytes)
@@ -742,13 +798,11 @@ def slab_chunk(x, v, xb, vb, seed, step0, n_steps, sample_every, replica0, alpha
     cell's mean velocity, the exact bound of its speeds, Bird's pair rate and the group key = cell; the
     Fourier book-keeping of :func:`transfer` for the modes 0 .. n_modes of k).  Every ``sample_every``
     steps (step0 and n_steps are multiples of it) the slab record of the sample (layout above) is written
-    to rec[r, (s + 1) // sample_every - 1].  Replicas run in parallel, one per thread.
+    to rec[r, (s + 1) // sample_every - 1].  Replicas run in parallel, one per thread (:func:`_slab_replica`).
     """
-    R, N = x.shape
+    R = x.shape[0]
     d = v.shape[2]
-    inv_dx = n_cells / length
     dx = length / n_cells
-    nt = d + 2
     cph = np.empty((n_cells, max(n_modes, 1), 2))
     for c in range(n_cells):
         xc = (c + 0.5) * dx
@@ -756,76 +810,93 @@ def slab_chunk(x, v, xb, vb, seed, step0, n_steps, sample_every, replica0, alpha
             cph[c, m, 0] = math.cos((m + 1) * k * xc)
             cph[c, m, 1] = -math.sin((m + 1) * k * xc)
     for r in prange(R):
-        xr = x[r]
-        vr = v[r]
-        xo = xb[r]
-        vo = vb[r]
-        swapped = False
-        cnt = np.zeros(n_cells + 1, np.int64)
-        off = np.zeros(n_cells + 1, np.int64)
-        cell_of = np.empty(N, np.int32)
-        wsum = np.empty((n_cells, d))
-        cs = np.empty(N)
-        sn = np.empty(N)
-        pp = np.empty((2, 2 * PROBE_BLOCK))
-        bi = np.empty(batch, np.int64)
-        bj = np.empty(batch, np.int64)
-        bu = np.empty(3 * batch)
-        acc = np.zeros(N_ACC)
-        acc_sample = np.zeros(N_ACC)
-        tacc = np.zeros((n_modes + 1, nt, 2))
-        tag_a = TAG_STRIDE * (replica0 + r)
-        for s in range(n_steps):
-            step = step0 + s
-            _stream_sort_periodic(xr, vr, xo, vo, cell_of, cnt, off, wsum, dt, length, inv_dx, n_cells)
-            xr, xo = xo, xr
-            vr, vo = vo, vr
-            swapped = not swapped
-            vflat = vr.reshape(N * d)
-            sampling = (step + 1) % sample_every == 0
-            for a in range(N_ACC):
-                acc[a] = 0.0
+        # d as a literal: the stages are compiled for d = 2 and d = 3, with no test of d left in their loops
+        if d == 2:
+            _slab_replica(x[r], v[r], xb[r], vb[r], rec[r], cph, seed, step0, n_steps, sample_every, replica0 + r,
+                          alpha, delta, length, n_cells, pair_rate, dt, k, n_modes, batch, cache_bytes, 2)
+        else:
+            _slab_replica(x[r], v[r], xb[r], vb[r], rec[r], cph, seed, step0, n_steps, sample_every, replica0 + r,
+                          alpha, delta, length, n_cells, pair_rate, dt, k, n_modes, batch, cache_bytes, 3)
+
+
+@njit(cache=True)
+def _slab_replica(x, v, xo, vo, rec, cph, seed, step0, n_steps, sample_every, replica, alpha, delta, length, n_cells,
+                  pair_rate, dt, k, n_modes, batch, cache_bytes, d):
+    """The steps of :func:`slab_chunk` for one replica: x (N,), v (N, d), work buffers xo, vo, its records rec
+    (samples, width), cph[c, m - 1] = exp(-i m k xc) of the cell centres xc.  ``d`` = v.shape[1] is a literal."""
+    N = x.shape[0]
+    inv_dx = n_cells / length
+    dx = length / n_cells
+    nt = d + 2
+    xr = x
+    vr = v
+    swapped = False
+    cnt = np.zeros(n_cells + 1, np.int64)
+    off = np.zeros(n_cells + 1, np.int64)
+    cell_of = np.empty(N, np.int32)
+    wsum = np.empty((n_cells, d))
+    cs = np.empty(N)
+    sn = np.empty(N)
+    pp = np.empty((PROBE_ROWS, 2 * PROBE_BLOCK))
+    bi = np.empty(batch, np.int64)
+    bj = np.empty(batch, np.int64)
+    bu = np.empty(3 * batch)
+    acc = np.zeros(N_ACC)
+    acc_sample = np.zeros(N_ACC)
+    tacc = np.zeros((n_modes + 1, nt, 2))
+    tag_a = TAG_STRIDE * replica
+    for s in range(n_steps):
+        step = step0 + s
+        _stream_sort_d(xr, vr, xo, vo, cell_of, cnt, off, wsum, dt, length, inv_dx, n_cells, d)
+        xr, xo = xo, xr
+        vr, vo = vo, vr
+        swapped = not swapped
+        vflat = vr.reshape(N * d)
+        sampling = (step + 1) % sample_every == 0
+        for a in range(N_ACC):
+            acc[a] = 0.0
+        if sampling:
+            out = rec[(s + 1) // sample_every - 1]
+            out[:] = 0.0
+        # sampled steps: groups of whole cells, in order: probe (before), collide, probe (after) while the
+        # group is in cache (the collisions of a cell touch no other cell; every sum still runs in particle
+        # order); other steps: one group of all cells
+        c0 = 0
+        while c0 < n_cells:
+            c1 = n_cells
             if sampling:
-                out = rec[r, (s + 1) // sample_every - 1]
-                out[:] = 0.0
-            # sampled steps: groups of whole cells, in order: probe (before), collide, probe (after) while the
-            # group is in cache (the collisions of a cell touch no other cell; every sum still runs in particle
-            # order); other steps: one group of all cells
-            c0 = 0
-            while c0 < n_cells:
-                c1 = n_cells
-                if sampling:
-                    c1 = c0 + 1
-                    while c1 < n_cells and off[c1] - off[c0] < PROBE_BLOCK:
-                        c1 += 1
-                    _phases(xr, k, cs, sn, off[c0], off[c1])  # collisions do not move particles: reused after them
-                    _probe(vr, cs, sn, out, n_modes, True, off[c0], off[c1], pp)
-                _collide_cells(vr, vflat, xr, off, wsum, c0, c1, pair_rate, dt, alpha, delta, seed, tag_a, step, bi,
-                               bj, bu, acc, k, dx, cph, tacc, cache_bytes)
-                if sampling:
-                    _probe(vr, cs, sn, out, n_modes, False, off[c0], off[c1], pp)
-                c0 = c1
-            for a in range(N_ACC):
-                acc_sample[a] += acc[a]
+                c1 = c0 + 1
+                while c1 < n_cells and off[c1] - off[c0] < PROBE_BLOCK:
+                    c1 += 1
+                _phases(xr, k, cs, sn, off[c0], off[c1])  # collisions do not move particles: reused after them
+                _probe_d(vr, cs, sn, out, n_modes, True, off[c0], off[c1], pp, d)
+            _collide_cells_d(vr, vflat, xr, off, wsum, c0, c1, pair_rate, dt, alpha, delta, seed, tag_a, step, bi,
+                             bj, bu, acc, k, dx, cph, tacc, cache_bytes, d)
             if sampling:
-                per = 4 * d + 7
-                for m in range(n_modes + 1):
-                    o = SLAB_NSCALAR + 2 * (per * m + 3 * d + 4)
-                    for q in range(nt):
-                        out[o + 2 * q] = tacc[m, q, 0]
-                        out[o + 2 * q + 1] = tacc[m, q, 1]
-                tacc[:] = 0.0
-                out[SLAB_TIME] = (step + 1) * dt
-                out[SLAB_NCOLL] = acc_sample[ACC_NCOLL]
-                out[SLAB_NCAND] = acc_sample[ACC_NCAND]
-                out[SLAB_SUM_GN] = acc_sample[ACC_SUM_GN]
-                out[SLAB_SUM_GN2] = acc_sample[ACC_SUM_GN2]
-                out[SLAB_NRAISE] = acc_sample[ACC_NRAISE]
-                for a in range(N_ACC):
-                    acc_sample[a] = 0.0
-        if swapped:
-            x[r, :] = xr
-            v[r, :, :] = vr
+                _probe_d(vr, cs, sn, out, n_modes, False, off[c0], off[c1], pp, d)
+            c0 = c1
+        for a in range(N_ACC):
+            acc_sample[a] += acc[a]
+        if sampling:
+            per = 4 * d + 7
+            for m in range(n_modes + 1):
+                o = SLAB_NSCALAR + 2 * (per * m + 3 * d + 4)
+                for q in range(nt):
+                    out[o + 2 * q] = tacc[m, q, 0]
+                    out[o + 2 * q + 1] = tacc[m, q, 1]
+            tacc[:] = 0.0
+            out[SLAB_TIME] = (step + 1) * dt
+            out[SLAB_NCOLL] = acc_sample[ACC_NCOLL]
+            out[SLAB_NCAND] = acc_sample[ACC_NCAND]
+            out[SLAB_SUM_GN] = acc_sample[ACC_SUM_GN]
+            out[SLAB_SUM_GN2] = acc_sample[ACC_SUM_GN2]
+            out[SLAB_NRAISE] = acc_sample[ACC_NRAISE]
+            for a in range(N_ACC):
+                acc_sample[a] = 0.0
+    if swapped:
+        x[:] = xr
+        v[:, :] = vr
+
 
 @njit(cache=True)
 def row_mean(v):

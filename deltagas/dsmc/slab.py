@@ -533,7 +533,7 @@ class SlabDSMC:
         rec = np.zeros((self.replicas, 1, self._width))
         cs = np.empty(self.n)
         sn = np.empty(self.n)
-        pp = np.empty((2, 2 * K.PROBE_BLOCK))
+        pp = np.empty((K.PROBE_ROWS, 2 * K.PROBE_BLOCK))
         for r in range(self.replicas):
             K._phases(self.x[r], self.k, cs, sn, 0, self.n)
             K._probe(self.v[r], cs, sn, rec[r, 0], self.modes, True, 0, self.n, pp)
