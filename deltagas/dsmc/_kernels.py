@@ -43,6 +43,7 @@ import numpy as np
 from numba import njit, prange
 
 from .. import config
+from .._borrow import borrow
 from .._prefetch import prefetch as _prefetch
 from .._rng import hash3_prefix, hash4, hash4_tail, mix64, normal_pair
 
@@ -773,6 +774,10 @@ def _collide_cells_d(vr, vflat, xr, off, wsum, c_begin, c_end, pair_rate, dt, al
     pre_p = hash3_prefix(seed, tag_a + TAG_PAIRS, step)  # the keys of cell c: hash4(seed, tag, step, c)
     pre_s = hash3_prefix(seed, tag_a + TAG_SIGMA, step)
     pre_r = hash3_prefix(seed, tag_a + TAG_ROUND, step)
+    # borrowed views for the call per cell: no reference counting of 9 arrays (18 atomic updates) per cell
+    bv, bvflat, bxr, bbi, bbj, bbu, bacc, bcph, btacc = (borrow(vr), borrow(vflat), borrow(xr), borrow(bi),
+                                                         borrow(bj), borrow(bu), borrow(acc), borrow(cph),
+                                                         borrow(tacc))
     for c in range(c_begin, c_end):
         start = off[c]
         n_c = off[c + 1] - start
@@ -782,9 +787,9 @@ def _collide_cells_d(vr, vflat, xr, off, wsum, c_begin, c_end, pair_rate, dt, al
         if n_c < 2:
             continue
         wx, wy, wz, smax = _cell_bound(vr, start, n_c, wsum, c, d)
-        collide_keyed(vr, vflat, start, n_c, d, wx, wy, wz, smax, pair_rate, dt, alpha, delta, hash4_tail(pre_p, c),
-                      hash4_tail(pre_s, c), hash4_tail(pre_r, c), bi, bj, bu, acc, xr, k, (c + 0.5) * dx, cph[c], tacc,
-                      cache_bytes)
+        collide_keyed(bv, bvflat, start, n_c, d, wx, wy, wz, smax, pair_rate, dt, alpha, delta, hash4_tail(pre_p, c),
+                      hash4_tail(pre_s, c), hash4_tail(pre_r, c), bbi, bbj, bbu, bacc, bxr, k, (c + 0.5) * dx, bcph[c],
+                      btacc, cache_bytes)
 
 
 @njit(cache=True, parallel=True)
@@ -800,7 +805,7 @@ def slab_chunk(x, v, xb, vb, seed, step0, n_steps, sample_every, replica0, alpha
     steps (step0 and n_steps are multiples of it) the slab record of the sample (layout above) is written
     to rec[r, (s + 1) // sample_every - 1].  Replicas run in parallel, one per thread (:func:`_slab_replica`).
     """
-    R = x.shape[0]
+    R, N = x.shape
     d = v.shape[2]
     dx = length / n_cells
     cph = np.empty((n_cells, max(n_modes, 1), 2))
@@ -810,40 +815,49 @@ def slab_chunk(x, v, xb, vb, seed, step0, n_steps, sample_every, replica0, alpha
             cph[c, m, 0] = math.cos((m + 1) * k * xc)
             cph[c, m, 1] = -math.sin((m + 1) * k * xc)
     for r in prange(R):
+        cnt = np.zeros(n_cells + 1, np.int64)
+        off = np.zeros(n_cells + 1, np.int64)
+        cell_of = np.empty(N, np.int32)
+        wsum = np.empty((n_cells, d))
+        cs = np.empty(N)
+        sn = np.empty(N)
+        pp = np.empty((PROBE_ROWS, 2 * PROBE_BLOCK))
+        bi = np.empty(batch, np.int64)
+        bj = np.empty(batch, np.int64)
+        bu = np.empty(3 * batch)
+        acc = np.zeros(N_ACC)
+        acc_sample = np.zeros(N_ACC)
+        tacc = np.zeros((n_modes + 1, d + 2, 2))
         # d as a literal: the stages are compiled for d = 2 and d = 3, with no test of d left in their loops
         if d == 2:
-            _slab_replica(x[r], v[r], xb[r], vb[r], rec[r], cph, seed, step0, n_steps, sample_every, replica0 + r,
-                          alpha, delta, length, n_cells, pair_rate, dt, k, n_modes, batch, cache_bytes, 2)
+            _slab_replica(x[r], v[r], xb[r], vb[r], rec[r], cph, cnt, off, cell_of, wsum, cs, sn, pp, bi, bj, bu, acc,
+                          acc_sample, tacc, seed, step0, n_steps, sample_every, replica0 + r, alpha, delta, length,
+                          n_cells, pair_rate, dt, k, n_modes, cache_bytes, 2)
         else:
-            _slab_replica(x[r], v[r], xb[r], vb[r], rec[r], cph, seed, step0, n_steps, sample_every, replica0 + r,
-                          alpha, delta, length, n_cells, pair_rate, dt, k, n_modes, batch, cache_bytes, 3)
+            _slab_replica(x[r], v[r], xb[r], vb[r], rec[r], cph, cnt, off, cell_of, wsum, cs, sn, pp, bi, bj, bu, acc,
+                          acc_sample, tacc, seed, step0, n_steps, sample_every, replica0 + r, alpha, delta, length,
+                          n_cells, pair_rate, dt, k, n_modes, cache_bytes, 3)
 
 
 @njit(cache=True)
-def _slab_replica(x, v, xo, vo, rec, cph, seed, step0, n_steps, sample_every, replica, alpha, delta, length, n_cells,
-                  pair_rate, dt, k, n_modes, batch, cache_bytes, d):
-    """The steps of :func:`slab_chunk` for one replica: x (N,), v (N, d), work buffers xo, vo, its records rec
-    (samples, width), cph[c, m - 1] = exp(-i m k xc) of the cell centres xc.  ``d`` = v.shape[1] is a literal."""
+def _slab_replica(x, v, xb, vb, rec, cph, cnt, off, cell_of, wsum, cs, sn, pp, bi, bj, bu, acc, acc_sample, tacc, seed,
+                  step0, n_steps, sample_every, replica, alpha, delta, length, n_cells, pair_rate, dt, k, n_modes,
+                  cache_bytes, d):
+    """The steps of :func:`slab_chunk` for one replica: x (N,), v (N, d), work buffers xb, vb, its records rec
+    (samples, width), cph[c, m - 1] = exp(-i m k xc) of the cell centres xc, and the work arrays of the stages
+    (allocated by the caller; ``acc``, ``acc_sample`` and ``tacc`` zero).  ``d`` = v.shape[1] is a literal.
+
+    Every array is used through a borrowed view (:func:`deltagas._borrow.borrow`; the arguments stay alive in
+    the caller): the stage calls, per step and, on sampled steps, per group of cells, count no references."""
     N = x.shape[0]
     inv_dx = n_cells / length
     dx = length / n_cells
     nt = d + 2
-    xr = x
-    vr = v
+    xr, vr, xo, vo, brec, cph = borrow(x), borrow(v), borrow(xb), borrow(vb), borrow(rec), borrow(cph)
+    cnt, off, cell_of, wsum, cs, sn, pp = (borrow(cnt), borrow(off), borrow(cell_of), borrow(wsum), borrow(cs),
+                                           borrow(sn), borrow(pp))
+    bi, bj, bu, acc, acc_sample, tacc = borrow(bi), borrow(bj), borrow(bu), borrow(acc), borrow(acc_sample), borrow(tacc)
     swapped = False
-    cnt = np.zeros(n_cells + 1, np.int64)
-    off = np.zeros(n_cells + 1, np.int64)
-    cell_of = np.empty(N, np.int32)
-    wsum = np.empty((n_cells, d))
-    cs = np.empty(N)
-    sn = np.empty(N)
-    pp = np.empty((PROBE_ROWS, 2 * PROBE_BLOCK))
-    bi = np.empty(batch, np.int64)
-    bj = np.empty(batch, np.int64)
-    bu = np.empty(3 * batch)
-    acc = np.zeros(N_ACC)
-    acc_sample = np.zeros(N_ACC)
-    tacc = np.zeros((n_modes + 1, nt, 2))
     tag_a = TAG_STRIDE * replica
     for s in range(n_steps):
         step = step0 + s
@@ -856,7 +870,7 @@ def _slab_replica(x, v, xo, vo, rec, cph, seed, step0, n_steps, sample_every, re
         for a in range(N_ACC):
             acc[a] = 0.0
         if sampling:
-            out = rec[(s + 1) // sample_every - 1]
+            out = brec[(s + 1) // sample_every - 1]
             out[:] = 0.0
         # sampled steps: groups of whole cells, in order: probe (before), collide, probe (after) while the
         # group is in cache (the collisions of a cell touch no other cell; every sum still runs in particle
