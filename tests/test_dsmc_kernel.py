@@ -215,3 +215,31 @@ def test_kernel_agrees_in_distribution_with_a_brute_force_kac_process(dim, alpha
         assert abs(a - b) < 4.5 * math.hypot(ea, eb) + 1e-12, (name, a, ea, b, eb)
     # the comparison is sharp enough to see a wrong pair rate (N instead of N - 1: 5 %)
     assert rate_e / rate_n < 0.012
+
+
+def test_borrowed_views_share_the_data_shape_and_strides():
+    """deltagas._borrow.borrow (the views the slab kernel passes to its per-cell calls): the same data, shape and
+    strides, so a write through the view lands in the array, also for a view with strides."""
+    from numba import njit
+
+    from deltagas._borrow import borrow
+
+    @njit
+    def _fill(a, b):
+        ba, bb = borrow(a), borrow(b)
+        for i in range(ba.shape[0]):
+            for j in range(ba.shape[1]):
+                ba[i, j] = i + 10.0 * j
+        bb[1:] = 7
+        return ba.sum(), ba.strides[0], ba.shape
+
+    a = np.zeros((5, 3))
+    b = np.zeros(4, np.int64)
+    s, stride, shape = _fill(a, b)
+    assert s == a.sum() and stride == a.strides[0] and shape == a.shape
+    assert np.array_equal(a, np.arange(5)[:, None] + 10.0 * np.arange(3)[None, :])
+    assert b.tolist() == [0, 7, 7, 7]
+    a[:] = -1.0
+    _fill(a[::2], b)  # every other row: the strides are kept
+    assert np.array_equal(a[2], [1.0, 11.0, 21.0]) and np.array_equal(a[4], [2.0, 12.0, 22.0])
+    assert np.all(a[1::2] == -1.0)
