@@ -613,6 +613,13 @@ def _add_phased(sr, si, w, pr, pim):
     return sr + w * pr, si + w * pim
 
 
+@njit(cache=True, inline="always")
+def _stored_add(s, buf, q, w):
+    """s + w, with the weight w kept in buf[q] for the later modes."""
+    buf[q] = w
+    return s + w
+
+
 @njit(cache=True)
 def _probe(vr, cs, sn, out, n_modes, pre, i_begin, i_end, pp):
     """:func:`_probe_d` for d = vr.shape[1]."""
@@ -669,19 +676,11 @@ def _probe_d(vr, cs, sn, out, n_modes, pre, i_begin, i_end, pp, d):
                     vx, vy, vz, v2, e = _probe_terms(vr, i0 + q, d)
                     ppr[q] = 1.0
                     ppi[q] = 0.0
-                    w = vx * vx
-                    wxx[q] = w
-                    fxr += w
-                    w = vx * vy
-                    wxy[q] = w
-                    fyr += w
+                    fxr = _stored_add(fxr, wxx, q, vx * vx)
+                    fyr = _stored_add(fyr, wxy, q, vx * vy)
                     if d == 3:
-                        w = vx * vz
-                        wxz[q] = w
-                        fzr += w
-                    w = e * vx
-                    wex[q] = w
-                    fer += w
+                        fzr = _stored_add(fzr, wxz, q, vx * vz)
+                    fer = _stored_add(fer, wex, q, e * vx)
                     if not pre:
                         v4 += v2 * v2
                         nr += 1.0
@@ -689,11 +688,8 @@ def _probe_d(vr, cs, sn, out, n_modes, pre, i_begin, i_end, pp, d):
                         vyr += vy
                         if d == 3:
                             vzr += vz
-                        er += e
-                        we[q] = e
-                        w = e * e
-                        wee[q] = w
-                        e2r += w
+                        er = _stored_add(er, we, q, e)
+                        e2r = _stored_add(e2r, wee, q, e * e)
             else:
                 for q in range(nb):
                     i = i0 + q
