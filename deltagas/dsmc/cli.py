@@ -309,7 +309,7 @@ def register(subparsers):
     _common(c)
     c.set_defaults(func=cmd_cool)
 
-    v = sub.add_parser("viscosity", help="shear viscosity from the decay of a transverse wave (d = 2)")
+    v = sub.add_parser("viscosity", help="shear viscosity from the decay of a transverse wave (d = 2, 3)")
     v.add_argument("--alpha", type=float, required=True, help="restitution coefficient, 0 < alpha <= 1")
     v.add_argument("--delta", type=float, default=None, help="the speed Delta (default 1; 0 for alpha = 1)")
     v.add_argument("--k-l", type=float, nargs="+", default=[0.2],
