@@ -176,9 +176,13 @@ MD_LISTS_MIN_PHI = {2: 0.15, 3: 0.2}
 #: the profile: docs/md.md, section "Performance".
 MD_SHELL = {2: ((0.1, 3.0), (0.2, 3.0), (0.4, 1.5)), 3: ((0.2, 2.0), (0.25, 1.75), (0.45, 1.3))}
 #: Calendar of the "lists" engine: "buckets" (Paul's O(1) queue) or "tree" (the tournament tree, for
-#: comparison); mean events per bucket and the time span of the bucket ring, in mean event times.
+#: comparison); mean events per bucket and the time span of the bucket ring, in mean event times.  32
+#: events per bucket (was 8): more events go straight into the current bucket's heap (cached) instead of
+#: a bucket's linked list (a cache miss to link, another to move it into the heap); the same event
+#: order, so the same trajectories; 1.06x (d = 3, N = 32 000) to 1.13x (d = 2, N = 1e6) faster, level at
+#: d = 2, N = 1e4, about level from 24 to 128 (docs/md.md, "Performance").
 MD_CALENDAR = "buckets"
-MD_CALENDAR_EVENTS_PER_BUCKET = 8.0
+MD_CALENDAR_EVENTS_PER_BUCKET = 32.0
 MD_CALENDAR_HORIZON = 8.0
 #: Software prefetch of the next event's particle records (a hint: changes no number).
 MD_PREFETCH = True
