@@ -84,11 +84,11 @@ def test_bucket_calendar_pops_in_time_order_like_a_dictionary(nb):
 
 
 def test_calendars_and_the_prefetch_hint_change_nothing(dim):
-    """The tournament tree and Paul's buckets pop the same events (times are distinct), and prefetching
-    is only a hint: the three runs are the same trajectory bit for bit."""
+    """The tournament tree and Paul's buckets, at any bucket width, pop the same events (times are
+    distinct), and prefetching is only a hint: the runs are the same trajectory bit for bit."""
     conf = random_configuration(400, 0.3, dim, seed=4, melt=2)
     runs = []
-    for kw in ({}, {"calendar": "tree"}, {"prefetch": False}):
+    for kw in ({}, {"calendar": "tree"}, {"prefetch": False}, {"bucket_events": 2.0}, {"bucket_events": 8.0}):
         e = EventDrivenMD.from_configuration(conf, alpha=0.8, delta=0.3, engine="lists", **kw)
         e.run(events=40_000)
         runs.append(e)
