@@ -22,7 +22,7 @@ Quiet machine: every timed repeat also records how much CPU the *other* processe
 /proc/stat, in cores; 0 = quiet; this machine has 2).  Run it under ``flock /tmp/deltagas-cpu.lock`` and
 quote rows whose ``other`` stays near 0.
 
-Targets (issue "Event-driven MD ahead of the best C code"): 3D elastic spheres, N = 32 000, phi = 0.25:
+Targets (docs/md.md, "Performance"): 3D elastic spheres, N = 32 000, phi = 0.25:
 >= 6e5 collisions/s; 2D Delta-model disks, alpha = 0.9, phi = 0.2: >= 6e5 collisions/s at N = 1e5, and
 N = 1e6 no more than 1.5x slower per collision than N = 1e4; the lists engine's arrays at N = 1e6, d = 3:
 < 1 GB.
