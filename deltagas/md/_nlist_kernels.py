@@ -534,10 +534,9 @@ def collect(i, px, py, pz, cx, cy, cz, CP, CN, box, nc, offs, rl2, TMP):
     (in the order of ``offs``: z slowest, x fastest).  Returns their number; the first
     ``TMP.shape[0] - 1`` are stored (the last slot is scratch; the caller widens the lists if more are
     found).  Each axis is wrapped once, and the candidates are tested without a branch: every one is
-    written to the next free slot, which advances only if it is kept.  The count is unsigned, so that the
-    slot written has no wraparound of negative indices in the compiled loop."""
-    m = np.uint64(0)
-    last = np.uint64(TMP.shape[0] - 1)
+    written to the next free slot, which advances only if it is kept."""
+    m = 0
+    last = TMP.shape[0] - 1
     nz = 3 if offs.shape[0] == 27 else 1
     for rz in range(nz):
         wz, iz = wrap_cell(cz + offs[9 * rz, 2], nc[2])
@@ -557,8 +556,8 @@ def collect(i, px, py, pz, cx, cy, cz, CP, CN, box, nc, offs, rl2, TMP):
                     dz = qz - CP[c, s, 2]
                     k = np.int64(CP[c, s, 3])
                     TMP[min(m, last)] = (np.int32(k) << CODE_SHIFT) | code
-                    m += np.uint64((dx * dx + dy * dy + dz * dz < rl2) & (k != i))
-    return np.int64(m)
+                    m += (dx * dx + dy * dy + dz * dz < rl2) & (k != i)
+    return m
 
 
 @njit(inline="always")
