@@ -13,6 +13,9 @@ version's package is read with ``git archive`` into a fixed folder per commit un
 (so numba's cache of it is reused) and imported under another name.  At the end the two engines' positions,
 velocities and event counts are compared: "same trajectory" means a change that should be exact is.
 
+``--control`` adds a second engine of the baseline to the same rounds: its ratio to the first shows how far
+two identical engines drift apart in one process, the floor below which a ratio means nothing.
+
 Rows are ``d:N:phi:model`` (model ``elastic``, alpha = 1, or ``delta``, alpha = 0.9 at its steady Delta),
 by default the three target rows of ``md_throughput.py --quick``.  Run it under ``flock
 /tmp/deltagas-cpu.lock``.
@@ -111,6 +114,9 @@ def main(argv=None):
     p.add_argument("--warm", type=float, default=4.0, help="warm-up events per particle (default 4)")
     p.add_argument("--tuning", action="append", default=[], metavar="NAME=VALUE",
                    help="lists-engine tuning of this tree's engine (shell, calendar, bucket_events, prefetch)")
+    p.add_argument("--control", action="store_true",
+                   help="a second engine of the baseline in the same rounds: its ratio to the first is the noise "
+                        "floor of the comparison")
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--json", default=None, help="write the rows to this JSON file")
     a = p.parse_args(argv)
@@ -129,7 +135,7 @@ def main(argv=None):
           f"{a.chunk:.3g} events per engine, CPU-time rates (one core)"
           + (f"; this tree's tuning {tuning}" if tuning else ""))
     print(f"{'d':>2} {'phi':>5} {'N':>8} {'model':>7} {'old coll/s':>11} {'new coll/s':>11} {'ratio':>6} "
-          f"{'other':>5} {'same':>5}  ratio per round")
+          f"{'control':>7} {'other':>5} {'same':>5}  ratio per round")
     out = []
     for d, n, phi, model in rows:
         alpha = MODELS[model]
@@ -138,6 +144,8 @@ def main(argv=None):
         engines = {"old": old.EventDrivenMD.from_configuration(conf, alpha=alpha, delta=delta, engine="lists"),
                    "new": EventDrivenMD.from_configuration(conf, alpha=alpha, delta=delta, engine="lists",
                                                            **tuning)}
+        if a.control:
+            engines["control"] = old.EventDrivenMD.from_configuration(conf, alpha=alpha, delta=delta, engine="lists")
         for e in engines.values():
             e.run(events=int(a.warm * e.n))
             e.sort()
@@ -147,12 +155,14 @@ def main(argv=None):
                 and np.array_equal(eo.positions, en.positions)
                 and np.array_equal(eo.velocities, en.velocities))
         ratio = got["new"]["collisions_per_s"] / got["old"]["collisions_per_s"]
+        control = got["control"]["collisions_per_s"] / got["old"]["collisions_per_s"] if a.control else None
         rounds = [x / y for x, y in zip(got["new"]["per_round"], got["old"]["per_round"])]
         print(f"{d:>2} {phi:>5.2f} {conf.n:>8d} {model:>7} {got['old']['collisions_per_s']:>11.4g} "
-              f"{got['new']['collisions_per_s']:>11.4g} {ratio:>6.3f} {other:>5.2f} {str(same):>5}  "
+              f"{got['new']['collisions_per_s']:>11.4g} {ratio:>6.3f} {'' if control is None else f'{control:.3f}':>7} "
+              f"{other:>5.2f} {str(same):>5}  "
               + " ".join(f"{x:.3f}" for x in rounds), flush=True)
         out.append({"dim": d, "n": conf.n, "phi": phi, "model": model, "alpha": alpha, "old": got["old"],
-                    "new": got["new"], "ratio": ratio, "ratio_per_round": rounds, "other_cores": other,
+                    "new": got["new"], "ratio": ratio, "ratio_per_round": rounds, "control_ratio": control, "other_cores": other,
                     "same_trajectory": bool(same)})
         del engines, conf
     if a.json:
