@@ -162,8 +162,8 @@ def main(argv=None):
               f"{other:>5.2f} {str(same):>5}  "
               + " ".join(f"{x:.3f}" for x in rounds), flush=True)
         out.append({"dim": d, "n": conf.n, "phi": phi, "model": model, "alpha": alpha, "old": got["old"],
-                    "new": got["new"], "ratio": ratio, "ratio_per_round": rounds, "control_ratio": control, "other_cores": other,
-                    "same_trajectory": bool(same)})
+                    "new": got["new"], "ratio": ratio, "ratio_per_round": rounds, "control_ratio": control,
+                    "other_cores": other, "same_trajectory": bool(same)})
         del engines, conf
     if a.json:
         write_json(a.json, run_record("benchmarks/md_versus.py", vars(a), against=sha, rows=out))

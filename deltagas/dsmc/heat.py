@@ -715,7 +715,8 @@ def heat_point(alpha, dim=2, k_l=0.2, cell=None, dt=None, *, delta=None, per_cel
         single4 = [_regress((avg[w]["q_kin"] + avg[w]["q_col"]) / ck,
                             [avg[w]["T"], avg[w]["n"], 1j * k_red * avg[w]["u"], avg[w]["a2"]])[0] for w in HEAT_WAVES]
         return np.array([*p, -heat.real, -snd.real, abs(snd.imag), fl[0], fl[1], fl[2], kin[0] / fl[0],
-                         src[0], src[1], src[2], *(b[0] for b in single), fl4[0], *single4, fl4[3], lam, plain[0], plain[1]]), rms
+                         src[0], src[1], src[2], *(b[0] for b in single), fl4[0], *single4, fl4[3], lam, plain[0],
+                         plain[1]]), rms
 
     allr = np.arange(replicas)
     full, rms = estimates(allr)
