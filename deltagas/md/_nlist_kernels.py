@@ -336,26 +336,43 @@ def _prefetch_next(p, R, E, I, NB, CQ):
 
 
 @njit(inline="always")
-def _prefetch_partners(p, R, E, I, NB, CQ, CP, CN, nc, offs):
+def _prefetch_partners(p, R, E, I, NB, CQ, CP, CN, box, clen, nc, offs):
     """Hint the records that the next event (of particle p) will read: for a collision its neighbours'
     positions and its partner's records, for a shell exit its neighbours' lists (those no longer listed
-    drop p) and the cells around its shell centre (where the new centre almost always is)."""
+    drop p) and the cells around its exit point (where the new centre is: its stencil is the one the
+    rebuild scans)."""
     if I[p, I_TYPE] == EV_COLL:
         for q in range(1, NB[p, 0] + 1):
             prefetch(R, NB[p, q] >> CODE_SHIFT)
         j = I[p, I_PART] >> CODE_SHIFT
         prefetch(E, j)
+        prefetch(I, j)  # the collapse guard and the partner's prediction read it
         prefetch(NB, j)
         prefetch(CQ, j)
     else:
         for q in range(1, NB[p, 0] + 1):
             prefetch(NB, NB[p, q] >> CODE_SHIFT)
+        dt = E[p, EV_T] - R[p, TL]  # the exit point, wrapped as the rebuild will wrap it
+        c0 = _cell_of(_wrapped(R[p, X] + R[p, VX] * dt, box[0])[0], 0, clen, nc)
+        c1 = _cell_of(_wrapped(R[p, Y] + R[p, VY] * dt, box[1])[0], 1, clen, nc)
+        c2 = _cell_of(_wrapped(R[p, Z] + R[p, VZ] * dt, box[2])[0], 2, clen, nc)
         for r in range(offs.shape[0]):
-            c = stencil_cell(np.int64(I[p, I_CX]), np.int64(I[p, I_CY]), np.int64(I[p, I_CZ]), offs[r, 0], offs[r, 1],
-                             offs[r, 2], nc)[0]
+            c = stencil_cell(c0, c1, c2, offs[r, 0], offs[r, 1], offs[r, 2], nc)[0]
             prefetch(CP, c)
             prefetch_at(CP, c, 2)  # the entries past the first two (32 bytes each) are on the next line
             prefetch(CN, c)
+
+
+@njit(inline="always")
+def _prefetch_partner_lists(p, R, I, NB):
+    """Hint the positions of the neighbours of the partner of p's next event, if a collision (the partner's
+    list row was hinted one event before)."""
+    if I[p, I_TYPE] == EV_COLL:
+        j = I[p, I_PART] >> CODE_SHIFT
+        for q in range(1, NB[j, 0] + 1):
+            prefetch(R, NB[j, q] >> CODE_SHIFT)
+        return j
+    return -1
 
 
 @njit(inline="always")
@@ -662,13 +679,14 @@ REBUILT, GROW_LISTS, GROW_CELLS = 0, 1, 2
 
 
 @njit(inline="always")
-def rebuild(i, R, E, I, NB, CP, CN, box, clen, nc, offs, rl2, TMP, ADD):
+def rebuild(i, R, E, I, NB, CP, CN, box, clen, nc, offs, rl2, TMP, ADD, hint=False):
     """Shell exit of particle i (synced): wrap its position into the box, make it the new shell centre and
     rebuild its list, keeping the lists symmetric: only the partners whose entry changed are touched
     (dropped from or added to).  Returns REBUILT, or GROW_CELLS / GROW_LISTS, with nothing changed, if its
     new cell or a list (``NB[k, 0]`` the length of k's list, ``NB[k, 1:]`` its entries) would overflow;
     calling again after widening does the job.  The new partners' entries go to ``ADD[:n]``, n to
-    ``ADD[cap]``."""
+    ``ADD[cap]``.  With ``hint``, the new partners' list rows and positions are hinted as soon as they are
+    known (the lists are edited next, the positions gathered after the commit)."""
     cap = NB.shape[1] - 1
     x, jx = _wrapped(R[i, X], box[0])
     y, jy = _wrapped(R[i, Y], box[1])
@@ -692,6 +710,9 @@ def rebuild(i, R, E, I, NB, CP, CN, box, clen, nc, offs, rl2, TMP, ADD):
         for p in range(1, n_old + 1):
             known |= NB[i, p] == e
         ADD[n_add] = e
+        if hint and not known:
+            prefetch(NB, e >> CODE_SHIFT)
+            prefetch(R, e >> CODE_SHIFT)
         n_add += not known
     # room for them in every new partner's list?  (count them in its length, undo)
     ok = True
@@ -842,6 +863,7 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par
     t = F[F_T]
     nev = 0
     status = ST_TIME
+    hinted = -1  # the partner whose neighbours' positions the last event hinted
     while True:
         i, te = _next(tree, T, E, HK, HI, CQ, BH, F, S)
         if not te < t_stop:  # also stops on an empty calendar
@@ -856,7 +878,7 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par
                 _prefetch_next(nx, R, E, I, NB, CQ)
             nx = _peek(tree, T, HI, S)
             if nx >= 0:
-                _prefetch_partners(nx, R, E, I, NB, CQ, CP, CN, nc, offs)
+                _prefetch_partners(nx, R, E, I, NB, CQ, CP, CN, box, clen, nc, offs)
         t = te
         nev += 1
         S[S_EVENTS] += 1
@@ -873,7 +895,7 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par
                 _reschedule(i, tree, T, E, HK, HI, CQ, BH, F, S)
             else:
                 # ---------------------------------------------------------------- collision (2.7)-(2.8)
-                if prefetching:  # j's list row was hinted one event ago: now its neighbours' records
+                if prefetching and j != hinted:  # j's list row was hinted: now its neighbours' records
                     for q in range(1, NB[j, 0] + 1):
                         prefetch(R, NB[j, q] >> CODE_SHIFT)
                 _sync(R, j, t)
@@ -893,7 +915,7 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par
             # -------------------------------------------------------------------- shell exit: new list
             S[S_EXIT] += 1
             _sync(R, i, t)
-            res = rebuild(i, R, E, I, NB, CP, CN, box, clen, nc, offs, rl2, TMP, ADD)
+            res = rebuild(i, R, E, I, NB, CP, CN, box, clen, nc, offs, rl2, TMP, ADD, prefetching)
             if res != REBUILT:
                 S[S_GROW] = res
                 S[S_EXIT] -= 1
@@ -906,10 +928,14 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par
                 break
             predict_after_exit(i, t, R, E, I, ADD, ADD[NB.shape[1] - 1], SH, sig2, dsh2, W, J, F, check)
             _reschedule(i, tree, T, E, HK, HI, CQ, BH, F, S)
+        hinted = -1
         if prefetching:
             nx = _peek(tree, T, HI, S)
             if nx >= 0:
                 _prefetch_next(nx, R, E, I, NB, CQ)
+                # the next event's partner's list row was hinted at the start of this one: its
+                # neighbours' positions now, an event earlier than at the collision itself
+                hinted = _prefetch_partner_lists(nx, R, I, NB)
         if check and F[F_MINC] < -tol:
             status = ST_OVERLAP
             break
