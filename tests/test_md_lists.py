@@ -24,7 +24,7 @@ def _calendar(n, nb, bucket_events=4.0):
     HI = np.zeros(n + 1, dtype=np.int32)
     CQ = np.full((n, L.NQ), -1, dtype=np.int32)
     BH = np.full(nb + 1, -1, dtype=np.int32)
-    BE = np.zeros(L.CHUNK, dtype=np.int32)  # one chunk: the builds and the driver below grow it
+    BE = np.zeros((L.CHUNK, 2))  # one chunk: the builds and the driver below grow it
     BL = np.full(1, -1, dtype=np.int32)
     F = np.zeros(L.NF_L)
     S = np.zeros(L.NS_L, dtype=np.int64)
@@ -35,7 +35,7 @@ def _calendar(n, nb, bucket_events=4.0):
 
 
 def _live_entries(BH, BE, BL, S):
-    """(bucket, particle) of every live bucket entry, read chunk by chunk from the heads, and the
+    """(bucket, particle, key) of every live bucket entry, read chunk by chunk from the heads, and the
     number of chunks in the buckets."""
     out, chunks = [], 0
     for b in range(S[L.S_NB] + 1):
@@ -43,7 +43,7 @@ def _live_entries(BH, BE, BL, S):
         while h >= 0:
             c = h // L.CHUNK
             chunks += 1
-            out += [(b, int(BE[s])) for s in range(h, c * L.CHUNK - 1, -1) if BE[s] >= 0]
+            out += [(b, int(BE[s, 1]), BE[s, 0]) for s in range(h, c * L.CHUNK - 1, -1) if BE[s, 1] >= 0]
             h = int(BL[c])
     return out, chunks
 
@@ -69,8 +69,8 @@ def test_bucket_calendar_pops_in_time_order_like_a_dictionary(nb, bucket_events)
         assert S[L.S_NCAL] == len(ref)
         if step % 500 == 0:
             live, chunks = _live_entries(BH, BE, BL, S)
-            assert sorted(p for _, p in live) == sorted(set(ref) - set(HI[1:S[L.S_HSIZE] + 1]))
-            assert all(CQ[p, L.Q_WHERE] == b and BE[CQ[p, L.Q_POS]] == p for b, p in live)
+            assert sorted(p for _, p, _ in live) == sorted(set(ref) - set(HI[1:S[L.S_HSIZE] + 1]))
+            assert all(k == ref[p] and CQ[p, L.Q_WHERE] == b for b, p, k in live)
             assert chunks + S[L.S_FREE] == BL.size
         while True:  # as the event loop and its driver do
             if S[L.S_FREE] < L.CAL_RESERVE:

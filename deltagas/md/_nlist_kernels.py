@@ -25,12 +25,12 @@ Calendar (Paul, J. Comput. Phys. 221, 615 (2007))
 Time is cut into buckets of width w (``F[F_BW]``); the events of the current bucket sit in a binary
 min-heap ``HK/HI`` (key, particle; ``CQ[:, Q_POS]`` its position), those of the next nb - 1 buckets in
 unsorted buckets, later ones in an overflow bucket that is redistributed each time the bucket index wraps.
-A bucket is a chain of chunks of ``CHUNK`` entries (particles; 16, one cache line) in a pool ``BE`` (chunk
-c is entries c CHUNK .. c CHUNK + CHUNK - 1; ``BL[c]`` the newest entry of the bucket's previous chunk, or the next free
+A bucket is a chain of chunks of ``CHUNK`` entries (key, particle) in a pool ``BE`` (chunk c is rows
+c CHUNK .. c CHUNK + CHUNK - 1; ``BL[c]`` the newest entry of the bucket's previous chunk, or the next free
 chunk), ``BH[b]`` its newest entry, ``CQ[:, Q_POS]`` a particle's entry: insertion appends to the newest
 chunk, removal only marks the entry dead (particle -1), and moving a bucket into the heap reads whole
-chunks, newest entry first (the order of the doubly linked lists this replaces: the same heap), with
-the event times ``E[p, EV_T]`` (hinted a chunk at a time), then returns them to the free list.  No step chases one particle's record to find the next.  Insertion and
+chunks, newest entry first (the order of the doubly linked lists this replaces: the same heap), then
+returns them to the free list.  No step chases one particle's record to find the next.  Insertion and
 removal are O(1) outside the heap and O(log m) inside it (m events per bucket).  The pool grows on demand
 (cal_pool; the event loop stops for it before an event, with ``CAL_RESERVE`` free chunks for the
 insertions of one event, and the calendar's builds size it for all the buckets).
@@ -49,7 +49,8 @@ looking at), 1 spare.
 ``I[N, 16]`` int32: partner entry, list length, event type, -, -, -, cell of the centre, collapse counter,
 cell coordinates, previous in cell, periodic images, original number (columns shared with the cell
 engine where they mean the same).  ``NB[N, 1 + cap]`` int32: list length, then the entries; ``CQ[N, 2]`` int32 where the
-calendar holds the particle's event; the calendar's pool ``BE`` int32 (about 3 entries per particle).  Every ``MD_RENORM_EVENTS_PER_PARTICLE`` events per particle the particles are renumbered in the
+calendar holds the particle's event; the calendar's pool ``BE`` (16 bytes an entry, about 2 entries per
+particle).  Every ``MD_RENORM_EVENTS_PER_PARTICLE`` events per particle the particles are renumbered in the
 Morton (Z-curve) order of their centre cells, so that particles close in space are close in memory.
 """
 
@@ -176,8 +177,8 @@ def _chunk_free(c, BL, S):
 
 
 @njit(inline="always")
-def _list_push(i, b, BH, BE, BL, CQ, S):
-    """Append particle i to bucket b: into its newest chunk, or a fresh chunk from the free list when that
+def _list_push(i, key, b, BH, BE, BL, CQ, S):
+    """Append (key, i) to bucket b: into its newest chunk, or a fresh chunk from the free list when that
     one is full (the caller has made sure the free list is not empty)."""
     h = np.int64(BH[b])
     if h >= 0 and (h + 1) & (CHUNK - 1) != 0:
@@ -189,7 +190,8 @@ def _list_push(i, b, BH, BE, BL, CQ, S):
         BL[c] = h
         pos = c * CHUNK
     BH[b] = pos
-    BE[pos] = i
+    BE[pos, 0] = key
+    BE[pos, 1] = i
     CQ[i, Q_WHERE] = b
     CQ[i, Q_POS] = pos
 
@@ -207,11 +209,11 @@ def cal_insert(i, key, HK, HI, CQ, BH, BE, BL, F, S):
     if x < cb + 1.0:
         _heap_push(i, key, HK, HI, CQ, S)
     elif x < cb + nb:
-        _list_push(i, np.int64(x) & (nb - 1), BH, BE, BL, CQ, S)
+        _list_push(i, key, np.int64(x) & (nb - 1), BH, BE, BL, CQ, S)
     else:
         S[S_OVERFLOW] += 1
         S[S_NOVER] += 1
-        _list_push(i, nb, BH, BE, BL, CQ, S)
+        _list_push(i, key, nb, BH, BE, BL, CQ, S)
 
 
 @njit(inline="always")
@@ -227,7 +229,7 @@ def cal_remove(i, HK, HI, CQ, BH, BE, BL, S):
     else:
         if w == S[S_NB]:
             S[S_NOVER] -= 1
-        BE[CQ[i, Q_POS]] = -1
+        BE[CQ[i, Q_POS], 1] = -1.0
     CQ[i, Q_WHERE] = Q_NONE
 
 
@@ -252,8 +254,8 @@ def cal_top(E, HK, HI, CQ, BH, BE, BL, F, S):
             while h >= 0:
                 c = h // CHUNK
                 for s in range(h, c * CHUNK - 1, -1):
-                    if BE[s] >= 0:
-                        tmin = min(tmin, E[BE[s], EV_T])
+                    if BE[s, 1] >= 0.0:
+                        tmin = min(tmin, BE[s, 0])
                 h = np.int64(BL[c])
             S[S_CB] = np.int64(tmin * F[F_IBW])
             S[S_JUMPS] += 1
@@ -270,10 +272,10 @@ def cal_top(E, HK, HI, CQ, BH, BE, BL, F, S):
                 c = h // CHUNK
                 nxt = np.int64(BL[c])
                 for s in range(h, c * CHUNK - 1, -1):
-                    p = np.int64(BE[s])
+                    p = np.int64(BE[s, 1])
                     if p >= 0:
                         S[S_NCAL] -= 1
-                        cal_insert(p, E[p, EV_T], HK, HI, CQ, BH, BE, BL, F, S)
+                        cal_insert(p, BE[s, 0], HK, HI, CQ, BH, BE, BL, F, S)
                 _chunk_free(c, BL, S)
                 h = nxt
         h = np.int64(BH[slot])
@@ -281,15 +283,10 @@ def cal_top(E, HK, HI, CQ, BH, BE, BL, F, S):
         while h >= 0:
             c = h // CHUNK
             nxt = np.int64(BL[c])
-            for s in range(h, c * CHUNK - 1, -1):  # the chunk's event times and calendar records, at once
-                p = np.int64(BE[s])
-                if p >= 0:
-                    prefetch(E, p)
-                    prefetch(CQ, p)
             for s in range(h, c * CHUNK - 1, -1):
-                p = np.int64(BE[s])
+                p = np.int64(BE[s, 1])
                 if p >= 0:
-                    _heap_push(p, E[p, EV_T], HK, HI, CQ, S)
+                    _heap_push(p, BE[s, 0], HK, HI, CQ, S)
                     S[S_MOVED] += 1
             _chunk_free(c, BL, S)
             h = nxt
@@ -304,7 +301,7 @@ def cal_pool(BE, BL, S, free):
         return BE, BL
     m = BL.shape[0]
     m2 = max(m + m // 2, m + free - S[S_FREE], 16)
-    BE2 = np.zeros(m2 * CHUNK, dtype=np.int32)
+    BE2 = np.zeros((m2 * CHUNK, 2))
     BE2[:m * CHUNK] = BE
     BL2 = np.empty(m2, dtype=np.int32)
     BL2[:m] = BL

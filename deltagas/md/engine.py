@@ -721,8 +721,8 @@ class NeighbourListMD(EventDrivenMD):
         # the buckets' entries, in chunks (two slots per particle to start with; the calendar's builds and
         # the event loop grow the pool when it is short)
         nch = (2 * m + L.CHUNK - 1) // L.CHUNK + L.CAL_RESERVE if m else 0
-        self.BE = _aligned_empty(nch * L.CHUNK, 64, np.int32)
-        self.BE[:] = 0  # unused entries too: states compare bit for bit
+        self.BE = _aligned_empty((nch * L.CHUNK, 2), 64, np.float64)
+        self.BE[:] = 0.0  # unused entries too: states compare bit for bit
         self.BL = np.full(nch, -1, dtype=np.int32)
         self.S[L.S_FREE] = 0
         self.S[L.S_FHEAD] = -1
