@@ -59,17 +59,15 @@ def _exit_all(order, t, R, E, I, NB, CP, CN, SH, box, clen, nc, offs, rl2, dsh2,
 
 
 @njit(cache=True)
-def _hold(nhold, dt, E, HK, HI, CQ, BH, BE, BL, F, S):
+def _hold(nhold, dt, E, HK, HI, CQ, BH, F, S):
     """nhold times: the earliest event out, back in at its time plus the particle's own time to its next
     event (dt, fixed per particle)."""
     for _ in range(nhold):
-        i = L.cal_top(E, HK, HI, CQ, BH, BE, BL, F, S)
-        if i < 0 or S[L.S_FREE] < L.CAL_RESERVE:  # (the engine's pool is given room enough beforehand)
-            break
+        i = L.cal_top(E, HK, HI, CQ, BH, F, S)
         te = HK[1]
         L._pop(False, HK, HI, CQ, S)
         E[i, L.EV_T] = te + dt[i]
-        L.cal_insert(i, E[i, L.EV_T], HK, HI, CQ, BH, BE, BL, F, S)
+        L.cal_insert(i, E[i, L.EV_T], HK, HI, CQ, BH, F, S)
 
 
 @njit(cache=True)
@@ -135,12 +133,8 @@ def profile(conf, alpha, delta, events, warm, **tuning):
                                                                  e.S.copy(), e._log)) / n
     dt = np.where(np.isfinite(e.E[:, L.EV_T]), e.E[:, L.EV_T], 1.0)
     nhold = 4 * n
-    def hold_args():
-        S = e.S.copy()
-        BE, BL = L.cal_pool(e.BE.copy(), e.BL.copy(), S, n)  # room for any growth of the buckets
-        return (nhold, dt, e.E.copy(), e.HK.copy(), e.HI.copy(), e.CQ.copy(), e.BH.copy(), BE, BL, e.F.copy(), S)
-
-    cost["calendar", "random"] = _timed(_hold, hold_args) / nhold
+    cost["calendar", "random"] = _timed(_hold, lambda: (nhold, dt, *(x.copy() for x in (e.E, e.HK, e.HI, e.CQ, e.BH,
+                                                                                        e.F, e.S)))) / nhold
     return {"cpu_per_collision": cpu / co, "collisions_per_s": co / cpu, "other_cores": other, "per": per,
             "cost": cost, "list_length": float(e.NB[:, 0].mean()), "describe": repr(e)}
 

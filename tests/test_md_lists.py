@@ -24,61 +24,31 @@ def _calendar(n, nb, bucket_events=4.0):
     HI = np.zeros(n + 1, dtype=np.int32)
     CQ = np.full((n, L.NQ), -1, dtype=np.int32)
     BH = np.full(nb + 1, -1, dtype=np.int32)
-    BE = np.zeros((L.CHUNK, 2))  # one chunk: the builds and the driver below grow it
-    BL = np.full(1, -1, dtype=np.int32)
     F = np.zeros(L.NF_L)
     S = np.zeros(L.NS_L, dtype=np.int64)
     S[L.S_NB] = nb
     par = np.zeros(L.NPAR_L)
     par[L.P_BUCKET_EVENTS] = bucket_events
-    return HK, HI, CQ, BH, BE, BL, F, S, par
+    return HK, HI, CQ, BH, F, S, par
 
 
-def _live_entries(BH, BE, BL, S):
-    """(bucket, particle, key) of every live bucket entry, read chunk by chunk from the heads, and the
-    number of chunks in the buckets."""
-    out, chunks = [], 0
-    for b in range(S[L.S_NB] + 1):
-        h = int(BH[b])
-        while h >= 0:
-            c = h // L.CHUNK
-            chunks += 1
-            out += [(b, int(BE[s, 1]), BE[s, 0]) for s in range(h, c * L.CHUNK - 1, -1) if BE[s, 1] >= 0]
-            h = int(BL[c])
-    return out, chunks
-
-
-@pytest.mark.parametrize("nb, bucket_events", [(16, 4.0), (1024, 4.0), (64, 64.0)])
-def test_bucket_calendar_pops_in_time_order_like_a_dictionary(nb, bucket_events):
+@pytest.mark.parametrize("nb", [16, 1024])
+def test_bucket_calendar_pops_in_time_order_like_a_dictionary(nb):
     """Random schedule / reschedule / unschedule (some events far beyond the bucket ring, some never):
     the calendar's earliest event is always the reference's minimum and it holds the same events.  With
-    16 buckets most events live in the overflow bucket and are redistributed at every wrap; with 64 events
-    per bucket a bucket spans several chunks.  The pool starts with one chunk and grows on demand, as
-    the event loop's driver grows it; the chunks in the buckets plus the free ones are the whole pool."""
+    16 buckets most events live in the overflow list and are redistributed at every wrap."""
     rng = np.random.default_rng(5)
     n = 400
-    HK, HI, CQ, BH, BE, BL, F, S, par = _calendar(n, nb, bucket_events)
+    HK, HI, CQ, BH, F, S, par = _calendar(n, nb)
     E = np.zeros((n, L.NEV))
     E[:, L.EV_T] = rng.exponential(1.0, n)
     E[rng.random(n) < 0.05, L.EV_T] = np.inf
-    BE, BL = L.cal_build(0.0, E, HK, HI, CQ, BH, BE, BL, F, S, par)
-    assert S[L.S_CGROW] == 1
+    L.cal_build(0.0, E, HK, HI, CQ, BH, F, S, par)
     ref = {i: E[i, L.EV_T] for i in range(n) if np.isfinite(E[i, L.EV_T])}
     t = 0.0
     for step in range(6000):
         assert S[L.S_NCAL] == len(ref)
-        if step % 500 == 0:
-            live, chunks = _live_entries(BH, BE, BL, S)
-            assert sorted(p for _, p, _ in live) == sorted(set(ref) - set(HI[1:S[L.S_HSIZE] + 1]))
-            assert all(k == ref[p] and CQ[p, L.Q_WHERE] == b for b, p, k in live)
-            assert chunks + S[L.S_FREE] == BL.size
-        while True:  # as the event loop and its driver do
-            if S[L.S_FREE] < L.CAL_RESERVE:
-                BE, BL = L.cal_pool(BE, BL, S, L.CAL_RESERVE)
-            i = L.cal_top(E, HK, HI, CQ, BH, BE, BL, F, S)
-            if i != L.CAL_FULL:
-                break
-            BE, BL = L.cal_pool(BE, BL, S, S[L.S_NOVER] + L.CAL_RESERVE + 1)
+        i = L.cal_top(E, HK, HI, CQ, BH, F, S)
         if not ref:
             assert i == -1
             break
@@ -89,13 +59,13 @@ def test_bucket_calendar_pops_in_time_order_like_a_dictionary(nb, bucket_events)
         # its next event: soon, late (overflow) or never
         u = rng.random()
         E[i, L.EV_T] = t + (rng.exponential(1.0) if u < 0.9 else 50.0 * rng.random() if u < 0.97 else np.inf)
-        L._reschedule(i, False, np.zeros((2, 2)), E, HK, HI, CQ, BH, BE, BL, F, S)
+        L._reschedule(i, False, np.zeros((2, 2)), E, HK, HI, CQ, BH, F, S)
         if np.isfinite(E[i, L.EV_T]):
             ref[i] = E[i, L.EV_T]
         # someone else's event moves (a collision partner's) or disappears
         j = int(rng.integers(n))
         E[j, L.EV_T] = t + rng.exponential(2.0) if rng.random() < 0.9 else np.inf
-        L._reschedule(j, False, np.zeros((2, 2)), E, HK, HI, CQ, BH, BE, BL, F, S)
+        L._reschedule(j, False, np.zeros((2, 2)), E, HK, HI, CQ, BH, F, S)
         ref.pop(j, None)
         if np.isfinite(E[j, L.EV_T]):
             ref[j] = E[j, L.EV_T]
@@ -104,16 +74,13 @@ def test_bucket_calendar_pops_in_time_order_like_a_dictionary(nb, bucket_events)
     far = {int(i): t + 1e7 * (k + 1) for k, i in enumerate(rng.choice(n, 5, replace=False))}
     for i in range(n):
         E[i, L.EV_T] = far.get(i, np.inf)
-        L._reschedule(i, False, np.zeros((2, 2)), E, HK, HI, CQ, BH, BE, BL, F, S)
+        L._reschedule(i, False, np.zeros((2, 2)), E, HK, HI, CQ, BH, F, S)
     adv = S[L.S_ADVANCE]
-    BE, BL = L.cal_pool(BE, BL, S, 10)
     for i in sorted(far, key=far.get):
-        assert L.cal_top(E, HK, HI, CQ, BH, BE, BL, F, S) == i and HK[1] == far[i]
+        assert L.cal_top(E, HK, HI, CQ, BH, F, S) == i and HK[1] == far[i]
         L._pop(False, HK, HI, CQ, S)
-    assert L.cal_top(E, HK, HI, CQ, BH, BE, BL, F, S) == -1
+    assert L.cal_top(E, HK, HI, CQ, BH, F, S) == -1
     assert S[L.S_JUMPS] >= 5 and S[L.S_ADVANCE] - adv < 5 * nb
-    live, chunks = _live_entries(BH, BE, BL, S)  # dead entries wait in buckets not yet reached
-    assert S[L.S_CGROW] > 1 and live == [] and chunks + S[L.S_FREE] == BL.size
 
 
 def test_calendars_and_the_prefetch_hint_change_nothing(dim):
@@ -277,7 +244,7 @@ def test_sorting_renumbers_without_changing_the_state(dim):
         return {int(ident[i]): {(int(ident[k]), o) for k, o in s} for i, s in enumerate(lists)}
 
     L.sort_particles(e.R, e.E, e.I, e.NB, e.CP, e.CN, dim)
-    L.renormalise(0.0, e.R, e.E, e.T, e.HK, e.HI, e.CQ, e.BH, e.BE, e.BL, e._par, e._ipar, e.F, e.S)
+    L.renormalise(0.0, e.R, e.E, e.T, e.HK, e.HI, e.CQ, e.BH, e._par, e._ipar, e.F, e.S)
     assert not np.array_equal(e.ident, before[3])  # really permuted
     assert np.array_equal(e.positions, before[0]) and np.array_equal(e.velocities, before[1])
     assert by_id(engine_lists(e), e.ident) == by_id(before[2], before[3])

@@ -23,17 +23,10 @@ cell engine.  There are no cell crossings.
 Calendar (Paul, J. Comput. Phys. 221, 615 (2007))
 -------------------------------------------------
 Time is cut into buckets of width w (``F[F_BW]``); the events of the current bucket sit in a binary
-min-heap ``HK/HI`` (key, particle; ``CQ[:, Q_POS]`` its position), those of the next nb - 1 buckets in
-unsorted buckets, later ones in an overflow bucket that is redistributed each time the bucket index wraps.
-A bucket is a chain of chunks of ``CHUNK`` entries (key, particle) in a pool ``BE`` (chunk c is rows
-c CHUNK .. c CHUNK + CHUNK - 1; ``BL[c]`` the newest entry of the bucket's previous chunk, or the next free
-chunk), ``BH[b]`` its newest entry, ``CQ[:, Q_POS]`` a particle's entry: insertion appends to the newest
-chunk, removal only marks the entry dead (particle -1), and moving a bucket into the heap reads whole
-chunks, newest entry first (the order of the doubly linked lists this replaces: the same heap), then
-returns them to the free list.  No step chases one particle's record to find the next.  Insertion and
-removal are O(1) outside the heap and O(log m) inside it (m events per bucket).  The pool grows on demand
-(cal_pool; the event loop stops for it before an event, with ``CAL_RESERVE`` free chunks for the
-insertions of one event, and the calendar's builds size it for all the buckets).
+min-heap ``HK/HI`` (key, particle; ``CQ[:, Q_HPOS]`` its position), those of the next nb - 1 buckets in
+unsorted doubly linked lists (``BH`` heads, ``CQ[:, Q_PREV/Q_NEXT]``), later ones in an overflow list that
+is redistributed each time the bucket index wraps.  Insertion and removal are O(1) outside the heap and
+O(log m) inside it (m events per bucket); when the heap empties the next bucket's list is moved into it.
 w is set at every rebuild of the calendar (every renormalisation) from the mean time to the scheduled
 events, so that a bucket holds about ``par[P_BUCKET_EVENTS]`` events; nb (a power of two) covers about
 ``MD_CALENDAR_HORIZON`` mean event times.  The cell engine's tournament tree can be used instead
@@ -48,9 +41,8 @@ best predicted collision (kept when the shell exit comes first: after the exit o
 looking at), 1 spare.
 ``I[N, 16]`` int32: partner entry, list length, event type, -, -, -, cell of the centre, collapse counter,
 cell coordinates, previous in cell, periodic images, original number (columns shared with the cell
-engine where they mean the same).  ``NB[N, 1 + cap]`` int32: list length, then the entries; ``CQ[N, 2]`` int32 where the
-calendar holds the particle's event; the calendar's pool ``BE`` (16 bytes an entry, about 2 entries per
-particle).  Every ``MD_RENORM_EVENTS_PER_PARTICLE`` events per particle the particles are renumbered in the
+engine where they mean the same).  ``NB[N, 1 + cap]`` int32: list length, then the entries; ``CQ[N, 4]`` int32 calendar
+links.  Every ``MD_RENORM_EVENTS_PER_PARTICLE`` events per particle the particles are renumbered in the
 Morton (Z-curve) order of their centre cells, so that particles close in space are close in memory.
 """
 
@@ -82,24 +74,18 @@ I_PART, I_PART2, I_TYPE, I_CNT1, I_CNT2 = 0, 1, 2, 3, 4
 NI = 16
 # event types
 EV_NONE, EV_COLL, EV_EXIT = 0, 1, 2
-# columns of CQ: where the event is (-1 unscheduled, 0 .. nb-1 a bucket, nb the overflow bucket, -2 the
-# heap) and its position there (in the heap, or in the bucket entries BE)
-Q_WHERE, Q_POS = 0, 1
-NQ = 2
+# columns of CQ; Q_WHERE: -1 unscheduled, 0 .. nb-1 a bucket list, nb the overflow list, -2 the heap
+Q_PREV, Q_NEXT, Q_WHERE, Q_HPOS = 0, 1, 2, 3
+NQ = 4
 Q_NONE, Q_HEAP = -1, -2
-# bucket entries come in chunks of CHUNK (a power of two); CAL_RESERVE free chunks are kept for the
-# insertions of one event; cal_top's answer when the pool must grow first
-CHUNK = 16
-CAL_RESERVE = 2
-CAL_FULL = -2
 
 # float state: the cell engine's, then the bucket width and its inverse
 F_BW, F_IBW = NF, NF + 1
 NF_L = NF + 2
 # int state: the cell engine's, then shell exits, the calendar and its statistics
 (S_EXIT, S_CB, S_HSIZE, S_NCAL, S_NB, S_MOVED, S_ADVANCE, S_OVERFLOW, S_BUILDS, S_GROW, S_NOVER,
- S_JUMPS, S_FREE, S_FHEAD, S_CGROW) = range(NS, NS + 15)
-NS_L = NS + 15
+ S_JUMPS) = range(NS, NS + 12)
+NS_L = NS + 12
 # parameters
 P_SHELL, P_RLIST2, P_BUCKET_EVENTS = NPAR, NPAR + 1, NPAR + 2
 NPAR_L = NPAR + 3
@@ -121,11 +107,11 @@ def _heap_up(HK, HI, CQ, k, key, p):
             break
         HK[k] = HK[q]
         HI[k] = HI[q]
-        CQ[HI[k], Q_POS] = k
+        CQ[HI[k], Q_HPOS] = k
         k = q
     HK[k] = key
     HI[k] = p
-    CQ[p, Q_POS] = k
+    CQ[p, Q_HPOS] = k
 
 
 @njit(inline="always")
@@ -140,11 +126,11 @@ def _heap_down(HK, HI, CQ, k, size, key, p):
             break
         HK[k] = HK[c]
         HI[k] = HI[c]
-        CQ[HI[k], Q_POS] = k
+        CQ[HI[k], Q_HPOS] = k
         k = c
     HK[k] = key
     HI[k] = p
-    CQ[p, Q_POS] = k
+    CQ[p, Q_HPOS] = k
 
 
 @njit(inline="always")
@@ -170,34 +156,18 @@ def _heap_delete(k, HK, HI, CQ, S):
 
 
 @njit(inline="always")
-def _chunk_free(c, BL, S):
-    BL[c] = S[S_FHEAD]
-    S[S_FHEAD] = c
-    S[S_FREE] += 1
-
-
-@njit(inline="always")
-def _list_push(i, key, b, BH, BE, BL, CQ, S):
-    """Append (key, i) to bucket b: into its newest chunk, or a fresh chunk from the free list when that
-    one is full (the caller has made sure the free list is not empty)."""
-    h = np.int64(BH[b])
-    if h >= 0 and (h + 1) & (CHUNK - 1) != 0:
-        pos = h + 1
-    else:
-        c = S[S_FHEAD]
-        S[S_FHEAD] = BL[c]
-        S[S_FREE] -= 1
-        BL[c] = h
-        pos = c * CHUNK
-    BH[b] = pos
-    BE[pos, 0] = key
-    BE[pos, 1] = i
+def _list_push(i, b, BH, CQ):
+    h = BH[b]
+    CQ[i, Q_NEXT] = h
+    CQ[i, Q_PREV] = -1
+    if h >= 0:
+        CQ[h, Q_PREV] = i
+    BH[b] = i
     CQ[i, Q_WHERE] = b
-    CQ[i, Q_POS] = pos
 
 
 @njit(inline="always")
-def cal_insert(i, key, HK, HI, CQ, BH, BE, BL, F, S):
+def cal_insert(i, key, HK, HI, CQ, BH, F, S):
     """Schedule particle i (unscheduled) at time ``key`` (never earlier than the current bucket)."""
     if not key < INF:
         CQ[i, Q_WHERE] = Q_NONE
@@ -209,54 +179,52 @@ def cal_insert(i, key, HK, HI, CQ, BH, BE, BL, F, S):
     if x < cb + 1.0:
         _heap_push(i, key, HK, HI, CQ, S)
     elif x < cb + nb:
-        _list_push(i, key, np.int64(x) & (nb - 1), BH, BE, BL, CQ, S)
+        _list_push(i, np.int64(x) & (nb - 1), BH, CQ)
     else:
         S[S_OVERFLOW] += 1
         S[S_NOVER] += 1
-        _list_push(i, key, nb, BH, BE, BL, CQ, S)
+        _list_push(i, nb, BH, CQ)
 
 
 @njit(inline="always")
-def cal_remove(i, HK, HI, CQ, BH, BE, BL, S):
-    """Unschedule particle i (a no-op if it is not scheduled).  A bucket entry is only marked dead (its
-    particle set to -1): it is skipped, and its chunk recycled, when the bucket is emptied."""
+def cal_remove(i, HK, HI, CQ, BH, S):
+    """Unschedule particle i (a no-op if it is not scheduled)."""
     w = CQ[i, Q_WHERE]
     if w == Q_NONE:
         return
     S[S_NCAL] -= 1
     if w == Q_HEAP:
-        _heap_delete(CQ[i, Q_POS], HK, HI, CQ, S)
+        _heap_delete(CQ[i, Q_HPOS], HK, HI, CQ, S)
     else:
         if w == S[S_NB]:
             S[S_NOVER] -= 1
-        BE[CQ[i, Q_POS], 1] = -1.0
+        p = CQ[i, Q_PREV]
+        q = CQ[i, Q_NEXT]
+        if p >= 0:
+            CQ[p, Q_NEXT] = q
+        else:
+            BH[w] = q
+        if q >= 0:
+            CQ[q, Q_PREV] = p
     CQ[i, Q_WHERE] = Q_NONE
 
 
 @njit(inline="always")
-def cal_top(E, HK, HI, CQ, BH, BE, BL, F, S):
+def cal_top(E, HK, HI, CQ, BH, F, S):
     """The particle with the earliest scheduled event (-1 if none): advances through empty buckets,
-    moving the next bucket's entries into the heap (and, when the bucket index wraps, redistributing the
-    overflow bucket).  Returns CAL_FULL, before changing anything for that step, if a redistribution
-    might need more free chunks than there are (the caller widens the pool and calls again).  A bucket is
-    read newest entry first, so the heap receives its events in the order of the doubly linked lists
-    this replaces (the same heap, ties included)."""
+    moving the next bucket's list into the heap (and, when the bucket index wraps, redistributing the
+    overflow list)."""
     nb = S[S_NB]
     while S[S_HSIZE] == 0:
         if S[S_NCAL] == 0:
             return -1
         jump = S[S_NCAL] == S[S_NOVER]  # only far events: go straight to the earliest one's bucket
-        if (jump or ((S[S_CB] + 1) & (nb - 1)) == 0) and S[S_FREE] < S[S_NOVER] + CAL_RESERVE:
-            return CAL_FULL
         if jump:
             tmin = INF
-            h = np.int64(BH[nb])
-            while h >= 0:
-                c = h // CHUNK
-                for s in range(h, c * CHUNK - 1, -1):
-                    if BE[s, 1] >= 0.0:
-                        tmin = min(tmin, BE[s, 0])
-                h = np.int64(BL[c])
+            p = BH[nb]
+            while p >= 0:
+                tmin = min(tmin, E[p, EV_T])
+                p = CQ[p, Q_NEXT]
             S[S_CB] = np.int64(tmin * F[F_IBW])
             S[S_JUMPS] += 1
         else:
@@ -265,59 +233,29 @@ def cal_top(E, HK, HI, CQ, BH, BE, BL, F, S):
         cb = S[S_CB]
         slot = cb & (nb - 1)
         if slot == 0 or jump:
-            h = np.int64(BH[nb])
+            p = BH[nb]
             BH[nb] = -1
             S[S_NOVER] = 0
-            while h >= 0:
-                c = h // CHUNK
-                nxt = np.int64(BL[c])
-                for s in range(h, c * CHUNK - 1, -1):
-                    p = np.int64(BE[s, 1])
-                    if p >= 0:
-                        S[S_NCAL] -= 1
-                        cal_insert(p, BE[s, 0], HK, HI, CQ, BH, BE, BL, F, S)
-                _chunk_free(c, BL, S)
-                h = nxt
-        h = np.int64(BH[slot])
+            while p >= 0:
+                q = CQ[p, Q_NEXT]
+                S[S_NCAL] -= 1
+                cal_insert(p, E[p, EV_T], HK, HI, CQ, BH, F, S)
+                p = q
+        p = BH[slot]
         BH[slot] = -1
-        while h >= 0:
-            c = h // CHUNK
-            nxt = np.int64(BL[c])
-            for s in range(h, c * CHUNK - 1, -1):
-                p = np.int64(BE[s, 1])
-                if p >= 0:
-                    _heap_push(p, BE[s, 0], HK, HI, CQ, S)
-                    S[S_MOVED] += 1
-            _chunk_free(c, BL, S)
-            h = nxt
+        while p >= 0:
+            q = CQ[p, Q_NEXT]
+            _heap_push(p, E[p, EV_T], HK, HI, CQ, S)
+            S[S_MOVED] += 1
+            p = q
     return HI[1]
 
 
 @njit(**_JIT)
-def cal_pool(BE, BL, S, free):
-    """The bucket entries' pool with at least ``free`` free chunks: (BE, BL) themselves, or copies grown
-    by half or more (entries and links kept, the new chunks added to the free list)."""
-    if S[S_FREE] >= free:
-        return BE, BL
-    m = BL.shape[0]
-    m2 = max(m + m // 2, m + free - S[S_FREE], 16)
-    BE2 = np.zeros((m2 * CHUNK, 2))
-    BE2[:m * CHUNK] = BE
-    BL2 = np.empty(m2, dtype=np.int32)
-    BL2[:m] = BL
-    for c in range(m2 - 1, m - 1, -1):
-        BL2[c] = S[S_FHEAD]
-        S[S_FHEAD] = c
-    S[S_FREE] += m2 - m
-    S[S_CGROW] += 1
-    return BE2, BL2
-
-
-@njit(**_JIT)
-def cal_build(t, E, HK, HI, CQ, BH, BE, BL, F, S, par):
+def cal_build(t, E, HK, HI, CQ, BH, F, S, par):
     """Empty the calendar, choose the bucket width from the mean time to the scheduled events (about
     ``par[P_BUCKET_EVENTS]`` events per bucket) and schedule every particle at ``E[:, EV_T]``; t is the
-    current clock.  Returns the pool (BE, BL), grown first if the buckets need more chunks than it has."""
+    current clock."""
     n = E.shape[0]
     tot = 0.0
     m = 0
@@ -337,44 +275,23 @@ def cal_build(t, E, HK, HI, CQ, BH, BE, BL, F, S, par):
     S[S_NOVER] = 0
     S[S_CB] = np.int64(math.floor(t * F[F_IBW])) if t > 0.0 else 0
     S[S_BUILDS] += 1
-    # every chunk free, in order; then as many as the buckets will take, plus the reserve
-    nch = BL.shape[0]
-    for c in range(nch):
-        BL[c] = c + 1 if c + 1 < nch else -1
-    S[S_FHEAD] = 0 if nch > 0 else -1
-    S[S_FREE] = nch
-    nb = S[S_NB]
-    cnt = np.zeros(nb + 1, dtype=np.int64)
-    cb = S[S_CB]
     for i in range(n):
-        key = E[i, EV_T]
-        if key < INF:
-            x = key * F[F_IBW]
-            if x < cb + 1.0:
-                continue
-            cnt[np.int64(x) & (nb - 1) if x < cb + nb else nb] += 1
-    need = 0
-    for b in range(nb + 1):
-        need += (cnt[b] + CHUNK - 1) // CHUNK
-    BE, BL = cal_pool(BE, BL, S, need + CAL_RESERVE)
-    for i in range(n):
-        cal_insert(i, E[i, EV_T], HK, HI, CQ, BH, BE, BL, F, S)
-    return BE, BL
+        cal_insert(i, E[i, EV_T], HK, HI, CQ, BH, F, S)
 
 
 # --------------------------------------------------------------------------- one calendar interface
 # The event loop talks to the calendar only through these: Paul's buckets, or (for comparison) the
 # cell engine's tournament tree T, whose leaf update overwrites (no removal needed).
 @njit(inline="always")
-def _next(tree, T, E, HK, HI, CQ, BH, BE, BL, F, S):
-    """(particle, time) of the earliest event; particle -1 if none, CAL_FULL if the pool must grow first."""
+def _next(tree, T, E, HK, HI, CQ, BH, F, S):
+    """(particle, time) of the earliest event; particle -1 if none."""
     if tree:
         if T[1, 0] < INF:
             return np.int64(T[1, 1]), T[1, 0]
         return -1, INF
-    i = cal_top(E, HK, HI, CQ, BH, BE, BL, F, S)
+    i = cal_top(E, HK, HI, CQ, BH, F, S)
     if i < 0:
-        return np.int64(i), INF
+        return -1, INF
     return np.int64(i), HK[1]
 
 
@@ -459,18 +376,18 @@ def _prefetch_partner_lists(p, R, I, NB):
 
 
 @njit(inline="always")
-def _reschedule(i, tree, T, E, HK, HI, CQ, BH, BE, BL, F, S):
+def _reschedule(i, tree, T, E, HK, HI, CQ, BH, F, S):
     """(Re)schedule particle i at ``E[i, EV_T]``."""
     if tree:
         tree_update(T, i, E[i, EV_T])
     else:
-        cal_remove(i, HK, HI, CQ, BH, BE, BL, S)
-        cal_insert(i, E[i, EV_T], HK, HI, CQ, BH, BE, BL, F, S)
+        cal_remove(i, HK, HI, CQ, BH, S)
+        cal_insert(i, E[i, EV_T], HK, HI, CQ, BH, F, S)
 
 
 @njit(**_JIT)
-def calendar_build(tree, t, T, E, HK, HI, CQ, BH, BE, BL, F, S, par):
-    """Rebuild the calendar in use from ``E[:, EV_T]``; returns the buckets' pool (BE, BL), perhaps grown."""
+def calendar_build(tree, t, T, E, HK, HI, CQ, BH, F, S, par):
+    """Rebuild the calendar in use from ``E[:, EV_T]``."""
     if tree:
         P = T.shape[0] // 2
         n = E.shape[0]
@@ -478,8 +395,8 @@ def calendar_build(tree, t, T, E, HK, HI, CQ, BH, BE, BL, F, S, par):
             T[P + i, 1] = i
             T[P + i, 0] = E[i, EV_T] if i < n else INF
         tree_fill(T)
-        return BE, BL
-    return cal_build(t, E, HK, HI, CQ, BH, BE, BL, F, S, par)
+    else:
+        cal_build(t, E, HK, HI, CQ, BH, F, S, par)
 
 
 # ------------------------------------------------------------------------------------ predictions
@@ -842,9 +759,8 @@ def rebuild(i, R, E, I, NB, CP, CN, box, clen, nc, offs, rl2, TMP, ADD, hint=Fal
 
 # ------------------------------------------------------------------------------------ set-up, order
 @njit(**_JIT)
-def init_events(R, E, I, NB, SH, T, HK, HI, CQ, BH, BE, BL, par, ipar, F, S):
-    """Predict every particle's next event at the current clock and build the calendar; returns the
-    buckets' pool (BE, BL), perhaps grown."""
+def init_events(R, E, I, NB, SH, T, HK, HI, CQ, BH, par, ipar, F, S):
+    """Predict every particle's next event at the current clock and build the calendar."""
     n = R.shape[0]
     t = F[F_T]
     sig2 = par[P_SIGMA] ** 2
@@ -858,13 +774,12 @@ def init_events(R, E, I, NB, SH, T, HK, HI, CQ, BH, BE, BL, par, ipar, F, S):
         predict(i, t, R, E, I, NB, SH, sig2, dsh2, W, J, F, check)
     for i in range(n):
         CQ[i, Q_WHERE] = Q_NONE
-    return calendar_build(ipar[I_TREE] != 0, t, T, E, HK, HI, CQ, BH, BE, BL, F, S, par)
+    calendar_build(ipar[I_TREE] != 0, t, T, E, HK, HI, CQ, BH, F, S, par)
 
 
 @njit(**_JIT)
-def renormalise(t, R, E, T, HK, HI, CQ, BH, BE, BL, par, ipar, F, S):
-    """Stream every particle to time t, shift the clock so that t becomes 0, rebuild the calendar; returns
-    the buckets' pool (BE, BL), perhaps grown."""
+def renormalise(t, R, E, T, HK, HI, CQ, BH, par, ipar, F, S):
+    """Stream every particle to time t, shift the clock so that t becomes 0, rebuild the calendar."""
     stream_all(R, t)
     for i in range(R.shape[0]):
         E[i, EV_T] -= t
@@ -872,7 +787,7 @@ def renormalise(t, R, E, T, HK, HI, CQ, BH, BE, BL, par, ipar, F, S):
         E[i, T2] -= t
         E[i, TLAST] -= t
     shift_origin(t, F, S)
-    return calendar_build(ipar[I_TREE] != 0, 0.0, T, E, HK, HI, CQ, BH, BE, BL, F, S, par)
+    calendar_build(ipar[I_TREE] != 0, 0.0, T, E, HK, HI, CQ, BH, F, S, par)
 
 
 @njit(inline="always")
@@ -918,17 +833,15 @@ def sort_particles(R, E, I, NB, CP, CN, dim):
 
 # ------------------------------------------------------------------------------------ event loop
 ST_RENORM = 5  # internal: the chunk stops for a renormalisation (and perhaps a re-sort)
-ST_POOL = 6  # internal: the calendar's pool of bucket chunks must grow (nothing else changes)
 
 
 @njit(_nrt=False, cache=True, error_model="numpy", nogil=True)
-def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, BE, BL, box, clen, nc, offs, par, ipar, F, S, log, W, J, TMP,
+def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par, ipar, F, S, log, W, J, TMP,
             ADD, t_stop, max_events):
     """The event loop proper, compiled without reference counting (no allocation here: the workspaces W,
     J, TMP come from :func:`run_events`).  Processes events until the next one is at or after ``t_stop``,
-    ``max_events`` have been processed, a guard trips, a list needs widening, a renormalisation is due
-    (ST_RENORM) or the calendar needs more free chunks (ST_POOL, before the next event is taken out).
-    Returns (status, clock time reached, events processed)."""
+    ``max_events`` have been processed, a guard trips, a list needs widening, or a renormalisation is
+    due (ST_RENORM).  Returns (status, clock time reached, events processed)."""
     alpha = par[P_ALPHA]
     delta = par[P_DELTA]
     sigma = par[P_SIGMA]
@@ -952,13 +865,7 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, BE, BL, box, clen, nc, o
     status = ST_TIME
     hinted = -1  # the partner whose neighbours' positions the last event hinted
     while True:
-        if not tree and S[S_FREE] < CAL_RESERVE:
-            status = ST_POOL
-            break
-        i, te = _next(tree, T, E, HK, HI, CQ, BH, BE, BL, F, S)
-        if i == CAL_FULL:
-            status = ST_POOL
-            break
+        i, te = _next(tree, T, E, HK, HI, CQ, BH, F, S)
         if not te < t_stop:  # also stops on an empty calendar
             break
         if nev >= max_events:
@@ -985,7 +892,7 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, BE, BL, box, clen, nc, o
                     S[S_PROMOTE] += 1
                 else:
                     predict(i, t, R, E, I, NB, SH, sig2, dsh2, W, J, F, check)
-                _reschedule(i, tree, T, E, HK, HI, CQ, BH, BE, BL, F, S)
+                _reschedule(i, tree, T, E, HK, HI, CQ, BH, F, S)
             else:
                 # ---------------------------------------------------------------- collision (2.7)-(2.8)
                 if prefetching and j != hinted:  # j's list row was hinted: now its neighbours' records
@@ -1000,8 +907,8 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, BE, BL, box, clen, nc, o
                 # (a grazing contact, r < 0, reached receding by round-off: no collision, both re-predicted)
                 predict(i, t, R, E, I, NB, SH, sig2, dsh2, W, J, F, check)
                 predict(j, t, R, E, I, NB, SH, sig2, dsh2, W, J, F, check)
-                _reschedule(i, tree, T, E, HK, HI, CQ, BH, BE, BL, F, S)
-                _reschedule(j, tree, T, E, HK, HI, CQ, BH, BE, BL, F, S)
+                _reschedule(i, tree, T, E, HK, HI, CQ, BH, F, S)
+                _reschedule(j, tree, T, E, HK, HI, CQ, BH, F, S)
                 if status != ST_TIME:
                     break
         else:
@@ -1016,11 +923,11 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, BE, BL, box, clen, nc, o
                 nev -= 1
                 E[i, EV_T] = t  # the exit is handled again once the lists are wider
                 I[i, I_TYPE] = EV_EXIT
-                _reschedule(i, tree, T, E, HK, HI, CQ, BH, BE, BL, F, S)
+                _reschedule(i, tree, T, E, HK, HI, CQ, BH, F, S)
                 status = ST_GROW
                 break
             predict_after_exit(i, t, R, E, I, ADD, ADD[NB.shape[1] - 1], SH, sig2, dsh2, W, J, F, check)
-            _reschedule(i, tree, T, E, HK, HI, CQ, BH, BE, BL, F, S)
+            _reschedule(i, tree, T, E, HK, HI, CQ, BH, F, S)
         hinted = -1
         if prefetching:
             nx = _peek(tree, T, HI, S)
@@ -1041,12 +948,12 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, BE, BL, box, clen, nc, o
 
 
 @njit(**_JIT)
-def run_events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, BE, BL, box, clen, nc, offs, par, ipar, F, S, log, t_stop,
+def run_events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par, ipar, F, S, log, t_stop,
                max_events, dim):
     """Process events in time order until the next one is at or after ``t_stop`` (clock units) or
     ``max_events`` have been processed, or a guard trips, or a list needs widening (status ST_GROW).  On
     return every particle has been streamed to the stop time and the clock reset to 0 there.  Returns
-    the status and the buckets' pool (BE, BL: grown in place of the arguments when full)."""
+    the status."""
     cap = max(1, NB.shape[1])
     W = np.empty((NW, cap))  # prediction workspace (allocated once per call)
     J = np.empty(cap, dtype=np.int64)
@@ -1054,13 +961,9 @@ def run_events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, BE, BL, box, clen, nc
     ADD = np.empty(cap + 1, dtype=np.int32)
     sort_every = ipar[I_SORT_EVERY]
     while True:
-        status, t, nev = _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, BE, BL, box, clen, nc, offs, par, ipar, F,
+        status, t, nev = _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par, ipar, F,
                                  S, log, W, J, TMP, ADD, t_stop, max_events)
         max_events -= nev
-        if status == ST_POOL:  # the clock is not touched: the loop goes on as if it had not stopped
-            BE, BL = cal_pool(BE, BL, S, S[S_NOVER] + CAL_RESERVE + 1)
-            F[F_T] = t
-            continue
         if status == ST_TIME:
             t = t_stop if t_stop < INF else t
         # re-sort when due, at any renormalisation (also the one that ends the call: runs made of many
@@ -1069,9 +972,9 @@ def run_events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, BE, BL, box, clen, nc
             sort_particles(R, E, I, NB, CP, CN, dim)
             S[S_SINCE_SORT] = 0
             S[S_SORTS] += 1
-        BE, BL = renormalise(t, R, E, T, HK, HI, CQ, BH, BE, BL, par, ipar, F, S)
+        renormalise(t, R, E, T, HK, HI, CQ, BH, par, ipar, F, S)
         if status != ST_RENORM:
             break
         t_stop -= t
     S[S_STATUS] = status
-    return status, BE, BL
+    return status

@@ -662,7 +662,7 @@ class NeighbourListMD(EventDrivenMD):
 
     ENGINE = "lists"
     _TUNABLES = ("shell", "cell_min", "calendar", "bucket_events", "prefetch")
-    _STATE_ARRAYS = ("R", "E", "I", "NB", "CP", "CN", "T", "HK", "HI", "CQ", "BH", "BE", "BL", "F", "S")
+    _STATE_ARRAYS = ("R", "E", "I", "NB", "CP", "CN", "T", "HK", "HI", "CQ", "BH", "F", "S")
 
     def _setup(self, images, time, *, shell=None, cell_min=None, calendar=None, bucket_events=None,
                prefetch=None):
@@ -718,14 +718,6 @@ class NeighbourListMD(EventDrivenMD):
         self.HK = np.zeros(m + 1)
         self.HI = np.zeros(m + 1, dtype=np.int32)
         self.CQ = np.full((n, L.NQ), -1, dtype=np.int32)
-        # the buckets' entries, in chunks (two slots per particle to start with; the calendar's builds and
-        # the event loop grow the pool when it is short)
-        nch = (2 * m + L.CHUNK - 1) // L.CHUNK + L.CAL_RESERVE if m else 0
-        self.BE = _aligned_empty((nch * L.CHUNK, 2), 64, np.float64)
-        self.BE[:] = 0.0  # unused entries too: states compare bit for bit
-        self.BL = np.full(nch, -1, dtype=np.int32)
-        self.S[L.S_FREE] = 0
-        self.S[L.S_FHEAD] = -1
 
     def _fill_cells(self, cap=4):
         """Positions wrapped into the box = shell centres, binned into the cells (widening as needed)."""
@@ -774,26 +766,16 @@ class NeighbourListMD(EventDrivenMD):
             raise ValueError("inconsistent engine state")
 
     def _init_events(self):
-        self._take_pool(*L.init_events(self.R, self.E, self.I, self.NB, self._SH, self.T, self.HK, self.HI, self.CQ,
-                                       self.BH, self.BE, self.BL, self._par, self._ipar, self.F, self.S))
-
-    def _take_pool(self, BE, BL):
-        """The calendar's pool as a kernel returned it (a grown one is new, and re-aligned here)."""
-        if BE is not self.BE and BE.ctypes.data % 64:
-            b = _aligned_empty(BE.shape, 64, BE.dtype)
-            b[...] = BE
-            BE = b
-        self.BE, self.BL = BE, BL
+        L.init_events(self.R, self.E, self.I, self.NB, self._SH, self.T, self.HK, self.HI, self.CQ, self.BH,
+                      self._par, self._ipar, self.F, self.S)
 
     def _run_kernel(self, t_stop, max_events):
         t_end = self.time + t_stop if t_stop < np.inf else np.inf
         e_end = int(self.S[K.S_EVENTS]) + max_events if max_events < np.iinfo(np.int64).max else None
         while True:
-            status, BE, BL = L.run_events(self.R, self.E, self.I, self.NB, self.CP, self.CN, self._SH, self.T, self.HK,
-                                          self.HI, self.CQ, self.BH, self.BE, self.BL, self._box3, self._clen, self.nc,
-                                          self._offs, self._par, self._ipar, self.F, self.S, self._log, t_stop,
-                                          max_events, self.dim)
-            self._take_pool(BE, BL)
+            status = L.run_events(self.R, self.E, self.I, self.NB, self.CP, self.CN, self._SH, self.T, self.HK,
+                                  self.HI, self.CQ, self.BH, self._box3, self._clen, self.nc, self._offs,
+                                  self._par, self._ipar, self.F, self.S, self._log, t_stop, max_events, self.dim)
             if status != L.ST_GROW:
                 return status
             self._widen()
@@ -821,8 +803,8 @@ class NeighbourListMD(EventDrivenMD):
 
     def _sort(self):
         L.sort_particles(self.R, self.E, self.I, self.NB, self.CP, self.CN, self.dim)
-        self._take_pool(*L.renormalise(0.0, self.R, self.E, self.T, self.HK, self.HI, self.CQ, self.BH, self.BE,
-                                       self.BL, self._par, self._ipar, self.F, self.S))
+        L.renormalise(0.0, self.R, self.E, self.T, self.HK, self.HI, self.CQ, self.BH, self._par, self._ipar, self.F,
+                      self.S)
 
     def rebuild(self):
         """Rebuild shell centres, lists and the calendar from the current positions and velocities (after
