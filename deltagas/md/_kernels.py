@@ -484,32 +484,48 @@ WCAP = 64  # partners gathered before they are evaluated (any value >= 1 works: 
 
 
 @njit(inline="always")
+def contact_time(t, px, py, pz, ux, uy, uz, qx, qy, qz, vx, vy, vz, tl, sx, sy, sz, sig2):
+    """Contact time (relative to t) of particle i, synced to t (position p, velocity u), with a partner
+    whose record holds position q at its own time tl and velocity v, seen with the image shift S; and
+    c = r^2 - sigma^2 at t.
+
+    The geometry is that of :func:`_pair_geometry` from i's side: r = (p - q(t)) - S, g = u - v.  Seen from
+    the partner's side the same numbers come out negated bit for bit (IEEE rounding is symmetric:
+    a - b == -(b - a)), so b = r . g, c and g . g are identical whichever particle scans (and, for a synced
+    particle, x + v * 0 == x, so its stored position can be used as is).  The time is inf unless the pair
+    approaches (b < 0) with real roots (disc > 0); then 0 if it overlaps (c <= 0), else the smaller root
+    in the cancellation-free form c / (-b + sqrt(disc)).
+
+    Written without branches, as selects: the root is computed for every pair and clipped at 0.  Where
+    b < 0 its denominator is positive, so it is <= 0 exactly when c <= 0, and ``max(root, 0.0)`` is the
+    root for c > 0 and a zero for c <= 0 (+0, or -0 where c / (-b + sqrt(disc)) underflows; t + tau is
+    the same for both, and only t + tau is used).  A branch per pair on data this random would be
+    mispredicted for a good share of the pairs; without branches the loop over partners vectorises."""
+    thj = t - tl
+    dx = (px - (qx + vx * thj)) - sx
+    dy = (py - (qy + vy * thj)) - sy
+    dz = (pz - (qz + vz * thj)) - sz
+    gx = ux - vx
+    gy = uy - vy
+    gz = uz - vz
+    b = dx * gx + dy * gy + dz * gz
+    c = dx * dx + dy * dy + dz * dz - sig2
+    g2 = gx * gx + gy * gy + gz * gz
+    disc = b * b - g2 * c
+    root = max(c / (-b + math.sqrt(max(disc, 0.0))), 0.0)
+    return (INF if (b >= 0.0) | (disc <= 0.0) else root), c
+
+
+@njit(inline="always")
 def contact_times(m, t, px, py, pz, ux, uy, uz, W, sig2):
     """Contact times of particle i (synced to t: position p, velocity u) with the m partners gathered in
-    ``W`` (rows W_X ... W_SZ), into ``W[W_TC]`` (relative to t), and r^2 - sigma^2 into ``W[W_C]``.
-
-    The geometry is that of :func:`_pair_geometry` from i's side: r = (p - q) - S, g = u - v_j.  Seen from
-    j's side the same numbers come out negated bit for bit (IEEE rounding is symmetric: a - b == -(b - a)),
-    so b = r . g, c = r . r - sigma^2 and g . g are identical whichever particle scans (and, for a synced
-    particle, x + v * 0 == x, so its stored position can be used as is).  Branch-free: the compiler may
-    vectorise it.  Shared by both engines."""
+    ``W`` (rows W_X ... W_SZ), into ``W[W_TC]`` (relative to t), and r^2 - sigma^2 into ``W[W_C]``: the
+    arithmetic of :func:`contact_time` for each.  W's rows are contiguous and the body has no branches,
+    so the compiler vectorises the loop (four partners at a time with AVX2).  Shared by both engines."""
     for q in range(m):
-        thj = t - W[W_TL, q]
-        dx = (px - (W[W_X, q] + W[W_VX, q] * thj)) - W[W_SX, q]
-        dy = (py - (W[W_Y, q] + W[W_VY, q] * thj)) - W[W_SY, q]
-        dz = (pz - (W[W_Z, q] + W[W_VZ, q] * thj)) - W[W_SZ, q]
-        gx = ux - W[W_VX, q]
-        gy = uy - W[W_VY, q]
-        gz = uz - W[W_VZ, q]
-        b = dx * gx + dy * gy + dz * gz
-        c = dx * dx + dy * dy + dz * dz - sig2
-        g2 = gx * gx + gy * gy + gz * gz
-        disc = b * b - g2 * c
-        # inf unless approaching (b < 0) with real roots; 0 if overlapping (c <= 0); else the smaller root
-        # in the cancellation-free form
-        root = c / (-b + math.sqrt(max(disc, 0.0)))
-        W[W_TC, q] = INF if (b >= 0.0) | (disc <= 0.0) else (0.0 if c <= 0.0 else root)
-        W[W_C, q] = c
+        W[W_TC, q], W[W_C, q] = contact_time(t, px, py, pz, ux, uy, uz, W[W_X, q], W[W_Y, q], W[W_Z, q],
+                                             W[W_VX, q], W[W_VY, q], W[W_VZ, q], W[W_TL, q], W[W_SX, q],
+                                             W[W_SY, q], W[W_SZ, q], sig2)
 
 
 @njit(inline="always")

@@ -422,13 +422,15 @@ def exit_time(i, R, E, dsh2):
 @njit(inline="always")
 def _merge(i, t, A, lo, m, R, SH, sig2, W, J, F, check, t1, e1, t2, e2):
     """Merge the collisions of particle i (synced to t) with the partners ``A[lo:lo + m]`` (list entries)
-    into the two slots (t1, e1) <= (t2, e2) (time, partner entry; t2 bounds every pair not kept):
-    gathered, then evaluated branch-free by the shared :func:`~deltagas.md._kernels.contact_times`."""
+    into the two slots (t1, e1) <= (t2, e2) (time, partner entry; t2 bounds every pair not kept).
+
+    The partners' records are gathered into the columns of W (one row per quantity), their contact times
+    computed by the shared :func:`~deltagas.md._kernels.contact_times`, which has no branches and compiles
+    to a loop over four partners at a time (AVX2), then merged into the slots.  J is not used here."""
     for q in range(m):
         e = A[lo + q]
         code = e & CODE_MASK
-        gather_into(W, q, R, e >> CODE_SHIFT, SH[code, 0], SH[code, 1], SH[code, 2])
-        J[q] = e
+        gather_into(W, q, R, np.uint32(e) >> np.uint32(CODE_SHIFT), SH[code, 0], SH[code, 1], SH[code, 2])
     contact_times(m, t, R[i, X], R[i, Y], R[i, Z], R[i, VX], R[i, VY], R[i, VZ], W, sig2)
     for q in range(m):
         tt = t + W[W_TC, q]
@@ -437,10 +439,10 @@ def _merge(i, t, A, lo, m, R, SH, sig2, W, J, F, check, t1, e1, t2, e2):
                 t2 = t1
                 e2 = e1
                 t1 = tt
-                e1 = J[q]
+                e1 = A[lo + q]
             else:
                 t2 = tt
-                e2 = J[q]
+                e2 = A[lo + q]
     if check:
         minc = INF
         for q in range(m):
