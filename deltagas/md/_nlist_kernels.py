@@ -430,6 +430,7 @@ def _merge(i, t, A, lo, m, R, SH, sig2, W, J, F, check, t1, e1, t2, e2):
     for q in range(m):
         e = A[lo + q]
         code = e & CODE_MASK
+        # entries are >= 0: an unsigned partner number spares the negative-index wraparound
         gather_into(W, q, R, np.uint32(e) >> np.uint32(CODE_SHIFT), SH[code, 0], SH[code, 1], SH[code, 2])
     contact_times(m, t, R[i, X], R[i, Y], R[i, Z], R[i, VX], R[i, VY], R[i, VZ], W, sig2)
     for q in range(m):
