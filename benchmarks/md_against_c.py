@@ -26,6 +26,7 @@ time of both is printed as a check that they simulate the same gas.  Run it unde
 from __future__ import annotations
 
 import argparse
+import contextlib
 import ctypes
 import re
 import shutil
@@ -87,12 +88,17 @@ class CEngine:
     """The C code behind the two members ``compare`` uses: ``counters["collisions"]`` and ``run(events=)``."""
 
     def __init__(self, lib: Path, n: int):
+        """Load ``lib`` and initialise the C code.  It runs in the library's folder, which must exist while
+        it runs: its first event (output at t = 0) writes a pressure file there, not into the caller's
+        folder."""
         self.n = n
+        self.folder = lib.parent
         self.lib = ctypes.CDLL(str(lib))
         self.lib.edmd_steps.argtypes = [ctypes.c_longlong]
         for f in ("edmd_collisions", "edmd_time"):
             getattr(self.lib, f).restype = ctypes.c_double
-        self.lib.edmd_init()
+        with contextlib.chdir(self.folder):
+            self.lib.edmd_init()
 
     @property
     def counters(self):
@@ -103,7 +109,8 @@ class CEngine:
         return self.lib.edmd_time()
 
     def run(self, events):
-        self.lib.edmd_steps(int(events))
+        with contextlib.chdir(self.folder):
+            self.lib.edmd_steps(int(events))
 
     def warm(self, collisions_per_particle):
         while self.counters["collisions"] < collisions_per_particle * self.n:
@@ -135,20 +142,20 @@ def main(argv=None):
             twin = Path(tmp) / "libedmd_control.so"
             shutil.copy(lib, twin)
             engines["control"] = CEngine(twin, a.n)
-    conf = random_configuration(a.n, a.phi, 3, seed=a.seed)
-    e = EventDrivenMD.from_configuration(conf, alpha=1.0, delta=0.0, engine="lists")
-    while e.counters["collisions"] < a.warm * a.n:
-        e.run(events=int(a.n))
-    e.sort()
-    for c in engines.values():
-        c.warm(a.warm)
-    engines = {"C": engines["C"], "deltagas": e, **({"control": engines["control"]} if a.control else {})}
-    t_c, c_c, t_d, c_d = engines["C"].time, engines["C"].counters["collisions"], e.time, e.counters["collisions"]
-    started = time.strftime("%H:%M:%S")
-    got, other = compare(engines, a.rounds, int(a.chunk))
-    # collisions per particle per unit time, from the timed rounds (elastic: the temperature stays 1)
-    freq = {"C": 2 * (engines["C"].counters["collisions"] - c_c) / (a.n * (engines["C"].time - t_c)),
-            "deltagas": 2 * (e.counters["collisions"] - c_d) / (a.n * (e.time - t_d))}
+        conf = random_configuration(a.n, a.phi, 3, seed=a.seed)
+        e = EventDrivenMD.from_configuration(conf, alpha=1.0, delta=0.0, engine="lists")
+        while e.counters["collisions"] < a.warm * a.n:
+            e.run(events=int(a.n))
+        e.sort()
+        for c in engines.values():
+            c.warm(a.warm)
+        engines = {"C": engines["C"], "deltagas": e, **({"control": engines["control"]} if a.control else {})}
+        t_c, c_c, t_d, c_d = engines["C"].time, engines["C"].counters["collisions"], e.time, e.counters["collisions"]
+        started = time.strftime("%H:%M:%S")
+        got, other = compare(engines, a.rounds, int(a.chunk))
+        # collisions per particle per unit time, from the timed rounds (elastic: the temperature stays 1)
+        freq = {"C": 2 * (engines["C"].counters["collisions"] - c_c) / (a.n * (engines["C"].time - t_c)),
+                "deltagas": 2 * (e.counters["collisions"] - c_d) / (a.n * (e.time - t_d))}
     ratio = got["deltagas"]["collisions_per_s"] / got["C"]["collisions_per_s"]
     rounds = [x / y for x, y in zip(got["deltagas"]["per_round"], got["C"]["per_round"])]
     control = got["control"]["collisions_per_s"] / got["C"]["collisions_per_s"] if a.control else None
