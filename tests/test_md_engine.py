@@ -37,6 +37,41 @@ def run_collisions(e, n):
         e.run(events=max(100, 4 * (target - e.n_collisions)))
 
 
+# ------------------------------------------------------------------------------------ contact time
+def test_contact_time_is_the_smaller_root_of_the_contact_quadratic(dim):
+    """The branch-free kernel against the obvious solution of |r + g tau| = sigma: inf for receding pairs
+    and for approaching ones that miss, 0 for overlapping approaching pairs, else the smaller root, equal
+    bit for bit to the same expression written with branches (the engines' trajectories depend on it)."""
+    rng = np.random.default_rng(11)
+    sig2, t = 1.0, 3.0
+    kinds = {"receding": 0, "miss": 0, "overlap": 0, "hit": 0}
+    for _ in range(4000):
+        p, q = rng.normal(size=(2, 3)) * rng.choice([0.3, 1.0, 3.0])
+        u, v = rng.normal(size=(2, 3)) * rng.uniform(0.01, 5.0)
+        s = rng.normal(size=3) * rng.choice([0.0, 2.0])
+        tl = t - rng.uniform(0.0, 0.5)
+        if dim == 2:
+            p[2] = q[2] = u[2] = v[2] = s[2] = 0.0
+        tau, c = K.contact_time(t, *p, *u, *q, *v, tl, *s, sig2)
+        r = (p - (q + v * (t - tl))) - s  # the pair vector at t, as the kernel forms it
+        g = u - v
+        b, g2 = float(r @ g), float(g @ g)
+        assert c == pytest.approx(float(r @ r) - sig2, rel=1e-12, abs=1e-12)
+        disc = b * b - g2 * c
+        if b >= 0.0 or disc <= 0.0:
+            kinds["receding" if b >= 0.0 else "miss"] += 1
+            assert tau == math.inf
+        elif c <= 0.0:
+            kinds["overlap"] += 1
+            assert tau == 0.0
+        else:
+            kinds["hit"] += 1
+            assert tau == c / (-b + math.sqrt(disc))  # the branchy form, to the bit
+            assert tau == pytest.approx((-b - math.sqrt(disc)) / g2, rel=1e-9)  # the textbook root
+            assert float((r + g * tau) @ (r + g * tau)) == pytest.approx(sig2, rel=1e-9)
+    assert min(kinds.values()) >= 50, kinds  # every case was met
+
+
 # ------------------------------------------------------------------------------------ collision rule
 @pytest.mark.parametrize("alpha,delta", CASES)
 def test_scalar_collision_rule_is_the_model_rule(dim, alpha, delta):
