@@ -41,20 +41,20 @@ from deltagas.md import _nlist_kernels as L  # noqa: E402
 
 
 @njit(cache=True)
-def _predict_all(order, t, R, E, I, NB, SH, sig2, dsh2, W, J, F):
+def _predict_all(order, t, R, E, I, NB, SH, sig2, dsh2, W, F):
     for i in order:
-        L.predict(i, t, R, E, I, NB, SH, sig2, dsh2, W, J, F, False)
+        L.predict(i, t, R, E, I, NB, SH, sig2, dsh2, W, F, False)
 
 
 @njit(cache=True)
-def _exit_all(order, t, R, E, I, NB, CP, CN, SH, box, clen, nc, offs, rl2, dsh2, sig2, TMP, ADD, W, J, F):
+def _exit_all(order, t, R, E, I, NB, CP, CN, SH, box, clen, nc, offs, rl2, dsh2, sig2, TMP, ADD, W, F):
     cap = NB.shape[1] - 1
     bad = 0
     for i in order:
         if L.rebuild(i, R, E, I, NB, CP, CN, box, clen, nc, offs, rl2, TMP, ADD) != L.REBUILT:
             bad += 1
             continue
-        L.predict_after_exit(i, t, R, E, I, ADD, ADD[cap], SH, sig2, dsh2, W, J, F, False)
+        L.predict_after_exit(i, t, R, E, I, ADD, ADD[cap], SH, sig2, dsh2, W, F, False)
     return bad
 
 
@@ -118,15 +118,15 @@ def profile(conf, alpha, delta, events, warm, **tuning):
     par = e._par
     sig2, dsh2, rl2 = par[K.P_SIGMA] ** 2, par[L.P_SHELL] ** 2, par[L.P_RLIST2]
     cap = e.NB.shape[1]
-    W, J = np.empty((K.NW, cap)), np.empty(cap, dtype=np.int64)
+    W = np.empty((K.NW, cap))
     TMP, ADD = np.empty(cap + 1, dtype=np.int32), np.empty(cap + 1, dtype=np.int32)
     cost = {}
     for oname, o in orders.items():
         cost["predict", oname] = _timed(_predict_all, lambda: (o, 0.0, e.R.copy(), e.E.copy(), e.I.copy(), e.NB,
-                                                               e._SH, sig2, dsh2, W, J, e.F.copy())) / n
+                                                               e._SH, sig2, dsh2, W, e.F.copy())) / n
         cost["exit", oname] = _timed(_exit_all, lambda: (o, 0.0, e.R.copy(), e.E.copy(), e.I.copy(), e.NB.copy(),
                                                          e.CP.copy(), e.CN.copy(), e._SH, e._box3, e._clen, e.nc,
-                                                         e._offs, rl2, dsh2, sig2, TMP, ADD, W, J,
+                                                         e._offs, rl2, dsh2, sig2, TMP, ADD, W,
                                                          e.F.copy())) / n
         cost["collision", oname] = _timed(_collide_all, lambda: (o, 0.0, e.R.copy(), e.I, e.E.copy(), e._box3,
                                                                  e.alpha, e.delta, e.sigma, e.mass, e.F.copy(),

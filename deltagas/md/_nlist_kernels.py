@@ -420,13 +420,13 @@ def exit_time(i, R, E, dsh2):
 
 
 @njit(inline="always")
-def _merge(i, t, A, lo, m, R, SH, sig2, W, J, F, check, t1, e1, t2, e2):
+def _merge(i, t, A, lo, m, R, SH, sig2, W, F, check, t1, e1, t2, e2):
     """Merge the collisions of particle i (synced to t) with the partners ``A[lo:lo + m]`` (list entries)
     into the two slots (t1, e1) <= (t2, e2) (time, partner entry; t2 bounds every pair not kept).
 
     The partners' records are gathered into the columns of W (one row per quantity), their contact times
     computed by the shared :func:`~deltagas.md._kernels.contact_times`, which has no branches and compiles
-    to a loop over four partners at a time (AVX2), then merged into the slots.  J is not used here."""
+    to a loop over four partners at a time (AVX2), then merged into the slots."""
     for q in range(m):
         e = A[lo + q]
         code = e & CODE_MASK
@@ -490,22 +490,22 @@ def _set_event(i, t, R, E, I, dsh2, t1, e1, t2, e2):
 
 
 @njit(inline="always")
-def predict(i, t, R, E, I, NB, SH, sig2, dsh2, W, J, F, check):
+def predict(i, t, R, E, I, NB, SH, sig2, dsh2, W, F, check):
     """Particle i's next event from scratch (i synced to t): its two first collisions with listed
     neighbours and its shell exit."""
-    t1, e1, t2, e2 = _merge(i, t, NB[i], 1, NB[i, 0], R, SH, sig2, W, J, F, check, INF, -1, INF, -1)
+    t1, e1, t2, e2 = _merge(i, t, NB[i], 1, NB[i, 0], R, SH, sig2, W, F, check, INF, -1, INF, -1)
     I[i, I_PART] = -2  # a new prediction: every counter is read again
     I[i, I_PART2] = -2
     _set_event(i, t, R, E, I, dsh2, t1, e1, t2, e2)
 
 
 @njit(inline="always")
-def predict_after_exit(i, t, R, E, I, ADD, m, SH, sig2, dsh2, W, J, F, check):
+def predict_after_exit(i, t, R, E, I, ADD, m, SH, sig2, dsh2, W, F, check):
     """Particle i's next event after a shell exit (i synced to t, velocity unchanged): its kept slots
     (valid, or stale: lower bounds that lead to a fresh prediction when they come; a pair whose partner
     has changed since is covered by the partner's own, newer, prediction), merged with the collisions of
     the m partners ``ADD`` newly listed, and the new shell exit."""
-    t1, e1, t2, e2 = _merge(i, t, ADD, 0, m, R, SH, sig2, W, J, F, check, E[i, TCOL], np.int64(I[i, I_PART]),
+    t1, e1, t2, e2 = _merge(i, t, ADD, 0, m, R, SH, sig2, W, F, check, E[i, TCOL], np.int64(I[i, I_PART]),
                             E[i, T2], np.int64(I[i, I_PART2]))
     _set_event(i, t, R, E, I, dsh2, t1, e1, t2, e2)
 
@@ -769,12 +769,11 @@ def init_events(R, E, I, NB, SH, T, HK, HI, CQ, BH, par, ipar, F, S):
     sig2 = par[P_SIGMA] ** 2
     dsh2 = par[P_SHELL] ** 2
     W = np.empty((NW, max(1, NB.shape[1])))
-    J = np.empty(max(1, NB.shape[1]), dtype=np.int64)
     check = ipar[I_CHECK] != 0
     for i in range(n):
         _sync(R, i, t)
     for i in range(n):
-        predict(i, t, R, E, I, NB, SH, sig2, dsh2, W, J, F, check)
+        predict(i, t, R, E, I, NB, SH, sig2, dsh2, W, F, check)
     for i in range(n):
         CQ[i, Q_WHERE] = Q_NONE
     calendar_build(ipar[I_TREE] != 0, t, T, E, HK, HI, CQ, BH, F, S, par)
@@ -839,10 +838,10 @@ ST_RENORM = 5  # internal: the chunk stops for a renormalisation (and perhaps a 
 
 
 @njit(_nrt=False, cache=True, error_model="numpy", nogil=True)
-def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par, ipar, F, S, log, W, J, TMP,
-            ADD, t_stop, max_events):
+def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par, ipar, F, S, log, W, TMP, ADD,
+            t_stop, max_events):
     """The event loop proper, compiled without reference counting (no allocation here: the workspaces W,
-    J, TMP come from :func:`run_events`).  Processes events until the next one is at or after ``t_stop``,
+    TMP, ADD come from :func:`run_events`).  Processes events until the next one is at or after ``t_stop``,
     ``max_events`` have been processed, a guard trips, a list needs widening, or a renormalisation is
     due (ST_RENORM).  Returns (status, clock time reached, events processed)."""
     alpha = par[P_ALPHA]
@@ -894,7 +893,7 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par
                 if promote(i, t, R, E, I, dsh2):
                     S[S_PROMOTE] += 1
                 else:
-                    predict(i, t, R, E, I, NB, SH, sig2, dsh2, W, J, F, check)
+                    predict(i, t, R, E, I, NB, SH, sig2, dsh2, W, F, check)
                 _reschedule(i, tree, T, E, HK, HI, CQ, BH, F, S)
             else:
                 # ---------------------------------------------------------------- collision (2.7)-(2.8)
@@ -908,8 +907,8 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par
                     R[j, CNT] += 1.0
                     status = collision_guards(i, j, t, r, E, TLAST, I, tau, ncollapse, check, sig2, tol, S)
                 # (a grazing contact, r < 0, reached receding by round-off: no collision, both re-predicted)
-                predict(i, t, R, E, I, NB, SH, sig2, dsh2, W, J, F, check)
-                predict(j, t, R, E, I, NB, SH, sig2, dsh2, W, J, F, check)
+                predict(i, t, R, E, I, NB, SH, sig2, dsh2, W, F, check)
+                predict(j, t, R, E, I, NB, SH, sig2, dsh2, W, F, check)
                 _reschedule(i, tree, T, E, HK, HI, CQ, BH, F, S)
                 _reschedule(j, tree, T, E, HK, HI, CQ, BH, F, S)
                 if status != ST_TIME:
@@ -929,7 +928,7 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par
                 _reschedule(i, tree, T, E, HK, HI, CQ, BH, F, S)
                 status = ST_GROW
                 break
-            predict_after_exit(i, t, R, E, I, ADD, ADD[NB.shape[1] - 1], SH, sig2, dsh2, W, J, F, check)
+            predict_after_exit(i, t, R, E, I, ADD, ADD[NB.shape[1] - 1], SH, sig2, dsh2, W, F, check)
             _reschedule(i, tree, T, E, HK, HI, CQ, BH, F, S)
         hinted = -1
         if prefetching:
@@ -959,13 +958,12 @@ def run_events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, 
     the status."""
     cap = max(1, NB.shape[1])
     W = np.empty((NW, cap))  # prediction workspace (allocated once per call)
-    J = np.empty(cap, dtype=np.int64)
     TMP = np.empty(cap + 1, dtype=np.int32)
     ADD = np.empty(cap + 1, dtype=np.int32)
     sort_every = ipar[I_SORT_EVERY]
     while True:
         status, t, nev = _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par, ipar, F,
-                                 S, log, W, J, TMP, ADD, t_stop, max_events)
+                                 S, log, W, TMP, ADD, t_stop, max_events)
         max_events -= nev
         if status == ST_TIME:
             t = t_stop if t_stop < INF else t
