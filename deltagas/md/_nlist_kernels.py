@@ -336,14 +336,20 @@ def _prefetch_next(p, R, E, I, NB, CQ):
 
 
 @njit(inline="always")
+def _prefetch_neighbours(p, R, NB):
+    """Hint the positions of p's listed neighbours (its list row should have arrived)."""
+    for q in range(1, NB[p, 0] + 1):
+        prefetch(R, NB[p, q] >> CODE_SHIFT)
+
+
+@njit(inline="always")
 def _prefetch_partners(p, R, E, I, NB, CQ, CP, CN, box, clen, nc, offs):
     """Hint the records that the next event (of particle p) will read: for a collision its neighbours'
     positions and its partner's records, for a shell exit its neighbours' lists (those no longer listed
     drop p) and the cells around its exit point (where the new centre is: its stencil is the one the
     rebuild scans)."""
     if I[p, I_TYPE] == EV_COLL:
-        for q in range(1, NB[p, 0] + 1):
-            prefetch(R, NB[p, q] >> CODE_SHIFT)
+        _prefetch_neighbours(p, R, NB)
         j = I[p, I_PART] >> CODE_SHIFT
         prefetch(E, j)
         prefetch(I, j)  # the collapse guard and the partner's prediction read it
@@ -369,8 +375,7 @@ def _prefetch_partner_lists(p, R, I, NB):
     list row was hinted one event before)."""
     if I[p, I_TYPE] == EV_COLL:
         j = I[p, I_PART] >> CODE_SHIFT
-        for q in range(1, NB[j, 0] + 1):
-            prefetch(R, NB[j, q] >> CODE_SHIFT)
+        _prefetch_neighbours(j, R, NB)
         return j
     return -1
 
@@ -898,8 +903,7 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par
             else:
                 # ---------------------------------------------------------------- collision (2.7)-(2.8)
                 if prefetching and j != hinted:  # j's list row was hinted: now its neighbours' records
-                    for q in range(1, NB[j, 0] + 1):
-                        prefetch(R, NB[j, q] >> CODE_SHIFT)
+                    _prefetch_neighbours(j, R, NB)
                 _sync(R, j, t)
                 r = collide_pair(i, j, t, R, I, E, TLAST, Lx, Ly, Lz, alpha, delta, sigma, mass, F, S, log)
                 if r >= 0.0:
