@@ -251,6 +251,40 @@ def cal_top(E, HK, HI, CQ, BH, F, S):
     return HI[1]
 
 
+@njit(inline="always")
+def cal_walk(w, E, CQ, BH, S):
+    """One step of the calendar's hint walker, w its node (-1 at the start): the walker runs along the
+    lists of the next two buckets, one node a step, hinting each node's links (``CQ``) and key
+    (``E[:, EV_T]``), so that the move of the next bucket into the heap, a chain of dependent loads,
+    finds its nodes cached.  Returns the new node (-1: none).  It only reads and hints: a node that has
+    left those two buckets (or the bucket it walked has been moved) restarts it at the next bucket's
+    head; at the end of the bucket after next it waits."""
+    mask = S[S_NB] - 1
+    s1 = (S[S_CB] + 1) & mask
+    s2 = (S[S_CB] + 2) & mask
+    q = -1
+    if w >= 0:
+        where = CQ[w, Q_WHERE]
+        if where == s1 or where == s2:
+            q = CQ[w, Q_NEXT]
+            if q < 0:
+                if where == s2:
+                    return w
+                q = BH[s2]
+                if q < 0:
+                    return w
+        else:
+            w = -1
+    if w < 0:
+        q = BH[s1]
+        if q < 0:
+            q = BH[s2]
+    if q >= 0:
+        prefetch(CQ, q)
+        prefetch(E, q)
+    return q
+
+
 @njit(**_JIT)
 def cal_build(t, E, HK, HI, CQ, BH, F, S, par):
     """Empty the calendar, choose the bucket width from the mean time to the scheduled events (about
@@ -323,6 +357,14 @@ def _peek2(tree, HK, HI, S):
     if size == 2:
         return np.int64(HI[2])
     return -1
+
+
+@njit(inline="always")
+def _walk(tree, w, E, CQ, BH, S):
+    """A step of the calendar's hint walker (:func:`cal_walk`); the tree has none."""
+    if tree:
+        return w
+    return cal_walk(w, E, CQ, BH, S)
 
 
 @njit(inline="always")
@@ -863,6 +905,7 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par
     renorm_every = ipar[I_RENORM_EVERY]
     tree = ipar[I_TREE] != 0
     prefetching = ipar[I_PREFETCH] != 0
+    walking = (ipar[I_PREFETCH] & 2) == 0  # SCRATCH toggle
     Lx = box[0]
     Ly = box[1]
     Lz = box[2]
@@ -871,6 +914,7 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par
     nev = 0
     status = ST_TIME
     hinted = -1  # the partner whose neighbours' positions the last event hinted
+    walker = -1  # the calendar's hint walker: its node in the next buckets' lists
     while True:
         i, te = _next(tree, T, E, HK, HI, CQ, BH, F, S)
         if not te < t_stop:  # also stops on an empty calendar
@@ -886,6 +930,8 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par
             nx = _peek(tree, T, HI, S)
             if nx >= 0:
                 _prefetch_partners(nx, R, E, I, NB, CQ, CP, CN, box, clen, nc, offs)
+            if walking:
+                walker = _walk(tree, walker, E, CQ, BH, S)
         t = te
         nev += 1
         S[S_EVENTS] += 1
