@@ -285,19 +285,6 @@ def cal_walk(w, E, CQ, BH, S):
     return q
 
 
-@njit(inline="always")
-def cal_hint_links(j, CQ):
-    """Hint the list neighbours of particle j, about to be unscheduled (the next collision's partner): its
-    removal from a bucket list rewrites their links."""
-    if CQ[j, Q_WHERE] >= 0:
-        p = CQ[j, Q_PREV]
-        q = CQ[j, Q_NEXT]
-        if p >= 0:
-            prefetch(CQ, p)
-        if q >= 0:
-            prefetch(CQ, q)
-
-
 @njit(**_JIT)
 def cal_build(t, E, HK, HI, CQ, BH, F, S, par):
     """Empty the calendar, choose the bucket width from the mean time to the scheduled events (about
@@ -378,13 +365,6 @@ def _walk(tree, w, E, CQ, BH, S):
     if tree:
         return w
     return cal_walk(w, E, CQ, BH, S)
-
-
-@njit(inline="always")
-def _hint_links(tree, j, CQ):
-    """Hint j's calendar list neighbours (:func:`cal_hint_links`); the tree has none."""
-    if not tree:
-        cal_hint_links(j, CQ)
 
 
 @njit(inline="always")
@@ -926,7 +906,6 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par
     tree = ipar[I_TREE] != 0
     prefetching = ipar[I_PREFETCH] != 0
     walking = (ipar[I_PREFETCH] & 2) == 0  # SCRATCH toggle
-    linking = (ipar[I_PREFETCH] & 4) == 0  # SCRATCH toggle
     Lx = box[0]
     Ly = box[1]
     Lz = box[2]
@@ -1009,8 +988,6 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par
                 # the next event's partner's list row was hinted at the start of this one: its
                 # neighbours' positions now, an event earlier than at the collision itself
                 hinted = _prefetch_partner_lists(nx, R, I, NB)
-                if hinted >= 0 and linking:  # its calendar links (its row was hinted with its list row)
-                    _hint_links(tree, hinted, CQ)
         if check and F[F_MINC] < -tol:
             status = ST_OVERLAP
             break
