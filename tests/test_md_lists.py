@@ -32,11 +32,32 @@ def _calendar(n, nb, bucket_events=4.0):
     return HK, HI, CQ, BH, F, S, par
 
 
+def _check_walker(E, HK, HI, CQ, BH, F, S):
+    """The calendar's hint walker, started afresh on a calendar that does not change, visits the next
+    bucket's list, then the one after, node by node in list order, then waits at the last node; it
+    changes nothing."""
+    nb = S[L.S_NB]
+    seq = []
+    for b in (S[L.S_CB] + 1, S[L.S_CB] + 2):
+        p = BH[b % nb]
+        while p >= 0:
+            seq.append(p)
+            p = CQ[p, L.Q_NEXT]
+    before = [a.copy() for a in (E, HK, HI, CQ, BH, F, S)]
+    w, got = -1, []
+    for _ in range(len(seq) + 3):
+        w = L.cal_walk(w, E, CQ, BH, S)
+        got.append(w)
+    assert got == seq + [seq[-1]] * 3 if seq else got == [-1] * 3
+    assert all(np.array_equal(a, b) for a, b in zip(before, (E, HK, HI, CQ, BH, F, S)))
+
+
 @pytest.mark.parametrize("nb", [16, 1024])
 def test_bucket_calendar_pops_in_time_order_like_a_dictionary(nb):
     """Random schedule / reschedule / unschedule (some events far beyond the bucket ring, some never):
     the calendar's earliest event is always the reference's minimum and it holds the same events.  With
-    16 buckets most events live in the overflow list and are redistributed at every wrap."""
+    16 buckets most events live in the overflow list and are redistributed at every wrap.  The hint
+    walker, stepped once per event, stays in the next two buckets' lists."""
     rng = np.random.default_rng(5)
     n = 400
     HK, HI, CQ, BH, F, S, par = _calendar(n, nb)
@@ -46,8 +67,13 @@ def test_bucket_calendar_pops_in_time_order_like_a_dictionary(nb):
     L.cal_build(0.0, E, HK, HI, CQ, BH, F, S, par)
     ref = {i: E[i, L.EV_T] for i in range(n) if np.isfinite(E[i, L.EV_T])}
     t = 0.0
+    w = -1
     for step in range(6000):
         assert S[L.S_NCAL] == len(ref)
+        if step % 500 == 0:
+            _check_walker(E, HK, HI, CQ, BH, F, S)
+        w = L.cal_walk(w, E, CQ, BH, S)  # the running walker: always a node of the next two buckets
+        assert w == -1 or CQ[w, L.Q_WHERE] in ((S[L.S_CB] + 1) % nb, (S[L.S_CB] + 2) % nb)
         i = L.cal_top(E, HK, HI, CQ, BH, F, S)
         if not ref:
             assert i == -1

@@ -27,6 +27,9 @@ min-heap ``HK/HI`` (key, particle; ``CQ[:, Q_HPOS]`` its position), those of the
 unsorted doubly linked lists (``BH`` heads, ``CQ[:, Q_PREV/Q_NEXT]``), later ones in an overflow list that
 is redistributed each time the bucket index wraps.  Insertion and removal are O(1) outside the heap and
 O(log m) inside it (m events per bucket); when the heap empties the next bucket's list is moved into it.
+That move is a chain of dependent loads (each node's links give the next node), one memory latency a node
+when the lists are not cached (large N); with prefetching on, a hint walker (:func:`cal_walk`) runs along
+the next buckets' lists one node an event ahead of the move, so that the move finds its nodes cached.
 w is set at every rebuild of the calendar (every renormalisation) from the mean time to the scheduled
 events, so that a bucket holds about ``par[P_BUCKET_EVENTS]`` events; nb (a power of two) covers about
 ``MD_CALENDAR_HORIZON`` mean event times.  The cell engine's tournament tree can be used instead
@@ -905,7 +908,6 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par
     renorm_every = ipar[I_RENORM_EVERY]
     tree = ipar[I_TREE] != 0
     prefetching = ipar[I_PREFETCH] != 0
-    walking = (ipar[I_PREFETCH] & 2) == 0  # SCRATCH toggle
     Lx = box[0]
     Ly = box[1]
     Lz = box[2]
@@ -930,8 +932,7 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par
             nx = _peek(tree, T, HI, S)
             if nx >= 0:
                 _prefetch_partners(nx, R, E, I, NB, CQ, CP, CN, box, clen, nc, offs)
-            if walking:
-                walker = _walk(tree, walker, E, CQ, BH, S)
+            walker = _walk(tree, walker, E, CQ, BH, S)  # the next bucket's list, a node an event
         t = te
         nev += 1
         S[S_EVENTS] += 1
