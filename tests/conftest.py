@@ -20,6 +20,10 @@ def pytest_addoption(parser):
 
 def pytest_configure(config):
     config.addinivalue_line("markers", "slow: long validations, run with --slow")
+    if hasattr(config.option, "loadscopereorder"):
+        # pytest-xdist >= 3.6 hands out the files of --dist loadfile by their number of tests (most first),
+        # which would undo the order set in pytest_collection_modifyitems: keep ours
+        config.option.loadscopereorder = False
 
 
 def pytest_sessionstart(session):
@@ -33,16 +37,19 @@ def pytest_sessionstart(session):
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([root, os.environ.get("PYTHONPATH", "")])}
     script = str(Path(__file__).with_name("warm_cache.py"))
     procs = [subprocess.Popen([sys.executable, script, *group], env=env)
-             for group in (("lists",), ("cells", "dsmc", "theory"))]
+             for group in (("lists", "cells"), ("dsmc", "theory"))]  # about 100 and 90 s of one core from cold
     for p in procs:
         p.wait()  # a failure here is not the tests' business: they compile what is missing themselves
 
 
-# the files that take longest on one worker (pytest --durations=0 on 2 workers): they start first, so that
-# the two workers finish together instead of one waiting while the other runs a long file picked up last
-LONG_FILES = ("test_second_sonine.py", "test_validate.py", "test_manual.py", "test_particles_structure.py",
-              "test_campaigns.py", "test_enskog.py", "test_cli.py", "test_dsmc_heat.py", "test_md_engine.py",
-              "test_dsmc_slab.py")
+# the files that take longest on one worker (warm numba cache, pytest --durations=0 on 2 workers, summed by
+# file), longest first: they start first, so that the two workers finish together on the short files instead of
+# one waiting while the other runs a long file picked up last
+LONG_FILES = ("test_second_sonine.py", "test_validate.py", "test_manual.py", "test_campaigns.py",
+              "test_particles_structure.py", "test_md_engine.py", "test_cli.py", "test_dsmc_heat.py", "test_enskog.py",
+              "test_dsmc_kernel.py", "test_md_response.py", "test_hydro_solver.py", "test_dsmc_cli.py",
+              "test_enskog_hydro.py", "test_md_dense.py", "test_particles_trajectory.py", "test_theory_pins.py",
+              "test_verify.py")
 
 
 def pytest_collection_modifyitems(config, items):

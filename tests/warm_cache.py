@@ -4,7 +4,8 @@ Every kernel is ``cache=True``: the first process that compiles one writes it, l
 fraction of a second.  On a fresh clone the MD engines alone take about two CPU minutes to compile; without
 this step each test worker, and each pool or command-line subprocess the tests start before the cache is
 written, compiles them again.  ``python tests/warm_cache.py GROUP ...`` compiles the groups named (lists,
-cells, dsmc, theory); conftest runs the list engine in one process and the rest beside it.  The runs are tiny and their results are thrown away.
+cells, dsmc, theory); conftest runs the list and cell engines in one process, DSMC and theory beside it, while
+the tests that call no kernel run.  The runs are tiny and their results are thrown away.
 """
 
 import sys
@@ -42,6 +43,10 @@ def dsmc():
     for dim in (2, 3):
         box = dsmc.SlabDSMC(0.9, dim=dim, k_l=0.3, replicas=2)
         box.advance(box.per)
+        # a run in chunks writes its records into slices of the run's array: the slab step's other
+        # specialisation (non-contiguous records; about 27 s of one core), which the heat and slab tests,
+        # the gap runs and the validation's pool processes would otherwise each compile
+        box.run(2 * box.per, chunk_steps=box.per)
 
 
 def theory():
