@@ -2,6 +2,7 @@
 invariants, round-off robustness, the all-pairs reference (free-running, and event by event from a common
 state), the collapse guard, state round trips."""
 
+import functools
 import math
 
 import numpy as np
@@ -175,6 +176,21 @@ def test_overlapping_approaching_pair_collides_at_once(eng):
 
 
 # ------------------------------------------------------------------------------------ brute force
+def _brute_force_configuration(dim):
+    return random_configuration(50, 0.2, dim, seed=11, melt=3)
+
+
+@functools.cache
+def _brute_force_collisions(dim, alpha, delta):
+    """The first 300 collisions (t, i, j) of the all-pairs all-images engine from the configuration of
+    :func:`_brute_force_configuration`: they depend on neither the engine nor its cells, so the twelve cases
+    of a (dim, alpha, delta) share one run of the (slow, pure Python) reference."""
+    conf = _brute_force_configuration(dim)
+    ref = NaiveMD(conf.positions, conf.velocities, conf.box, alpha, delta).run(300)
+    ref.setflags(write=False)
+    return ref
+
+
 @pytest.mark.parametrize("alpha,delta", [(1.0, 0.0), (0.7, 0.4)])
 @pytest.mark.parametrize("ncells", [None, 2, 1])
 def test_same_event_sequence_as_the_brute_force_engine(dim, alpha, delta, ncells, eng):
@@ -182,14 +198,14 @@ def test_same_event_sequence_as_the_brute_force_engine(dim, alpha, delta, ncells
     the same times (to round-off, which chaos amplifies slowly); with 2 or 1 cells per axis the stencil
     visits a cell several times with different image shifts (and a neighbour list holds several images of
     one partner)."""
-    conf = random_configuration(50, 0.2, dim, seed=11, melt=3)
+    conf = _brute_force_configuration(dim)
     cell_min = 1.0 if ncells is None else conf.box[0] / (ncells + 0.5)
     # a shell that leaves >= 3 lists engine cells per axis in the ncells=None case (the default shell may not)
     kw = {"shell": min(2.0, conf.box[0] / 3.01)} if eng == "lists" else {}
     e = EventDrivenMD.from_configuration(conf, alpha=alpha, delta=delta, log_collisions=300, cell_min=cell_min,
                                          engine=eng, **kw)
     assert ncells is None and e.nc[:dim].min() >= 3 or np.all(e.nc[:dim] == ncells)
-    ref = NaiveMD(conf.positions, conf.velocities, conf.box, alpha, delta).run(300)
+    ref = _brute_force_collisions(dim, alpha, delta)
     while e.n_collisions < 300:
         e.run(events=200)
     L = e.collision_log()
