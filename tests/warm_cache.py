@@ -4,8 +4,8 @@ Every kernel is ``cache=True``: the first process that compiles one writes it, l
 fraction of a second.  On a fresh clone the MD engines alone take about two CPU minutes to compile; without
 this step each test worker, and each pool or command-line subprocess the tests start before the cache is
 written, compiles them again.  ``python tests/warm_cache.py GROUP ...`` compiles the groups named (lists,
-cells, dsmc, theory); conftest runs the list and cell engines in one process, DSMC and theory beside it, while
-the tests that call no kernel run.  The runs are tiny and their results are thrown away.
+cells, dsmc, theory); conftest runs the list and cell engines in one process, DSMC and theory beside it, before
+the tests start.  The runs are tiny and their results are thrown away.
 """
 
 import sys
