@@ -47,11 +47,11 @@ def _predict_all(order, t, R, E, I, NB, SH, sig2, dsh2, W, F):
 
 
 @njit(cache=True)
-def _exit_all(order, t, R, E, I, NB, CP, CN, SH, box, clen, nc, offs, rl2, dsh2, sig2, TMP, ADD, W, F):
+def _exit_all(order, t, R, E, I, NB, CP, CN, SH, box, clen, nc, offs, rl2, dsh2, sig2, TMP, ADD, W, F, ahead):
     cap = NB.shape[1] - 1
     bad = 0
     for i in order:
-        if L.rebuild(i, R, E, I, NB, CP, CN, box, clen, nc, offs, rl2, TMP, ADD) != L.REBUILT:
+        if L.rebuild(i, R, E, I, NB, CP, CN, box, clen, nc, offs, rl2, TMP, ADD, ahead) != L.REBUILT:
             bad += 1
             continue
         L.predict_after_exit(i, t, R, E, I, ADD, ADD[cap], SH, sig2, dsh2, W, F, False)
@@ -127,7 +127,7 @@ def profile(conf, alpha, delta, events, warm, **tuning):
         cost["exit", oname] = _timed(_exit_all, lambda: (o, 0.0, e.R.copy(), e.E.copy(), e.I.copy(), e.NB.copy(),
                                                          e.CP.copy(), e.CN.copy(), e._SH, e._box3, e._clen, e.nc,
                                                          e._offs, rl2, dsh2, sig2, TMP, ADD, W,
-                                                         e.F.copy())) / n
+                                                         e.F.copy(), par[L.P_AHEAD])) / n
         cost["collision", oname] = _timed(_collide_all, lambda: (o, 0.0, e.R.copy(), e.I, e.E.copy(), e._box3,
                                                                  e.alpha, e.delta, e.sigma, e.mass, e.F.copy(),
                                                                  e.S.copy(), e._log)) / n

@@ -87,8 +87,8 @@ NF_L = NF + 2
  S_JUMPS) = range(NS, NS + 12)
 NS_L = NS + 12
 # parameters
-P_SHELL, P_RLIST2, P_BUCKET_EVENTS = NPAR, NPAR + 1, NPAR + 2
-NPAR_L = NPAR + 3
+P_SHELL, P_RLIST2, P_BUCKET_EVENTS, P_AHEAD = NPAR, NPAR + 1, NPAR + 2, NPAR + 3
+NPAR_L = NPAR + 4
 I_TREE, I_PREFETCH = NIPAR, NIPAR + 1
 NIPAR_L = NIPAR + 2
 # status: a neighbour list is full (the engine widens NB and continues)
@@ -343,11 +343,10 @@ def _prefetch_neighbours(p, R, NB):
 
 
 @njit(inline="always")
-def _prefetch_partners(p, R, E, I, NB, CQ, CP, CN, box, clen, nc, offs):
+def _prefetch_partners(p, R, E, I, NB, CQ, CP, CN, box, clen, nc, offs, ahead):
     """Hint the records that the next event (of particle p) will read: for a collision its neighbours'
     positions and its partner's records, for a shell exit its neighbours' lists (those no longer listed
-    drop p) and the cells around its exit point (where the new centre is: its stencil is the one the
-    rebuild scans)."""
+    drop p) and the cells around the new centre its exit point will give (the stencil the rebuild scans)."""
     if I[p, I_TYPE] == EV_COLL:
         _prefetch_neighbours(p, R, NB)
         j = I[p, I_PART] >> CODE_SHIFT
@@ -358,10 +357,12 @@ def _prefetch_partners(p, R, E, I, NB, CQ, CP, CN, box, clen, nc, offs):
     else:
         for q in range(1, NB[p, 0] + 1):
             prefetch(NB, NB[p, q] >> CODE_SHIFT)
-        dt = E[p, EV_T] - R[p, TL]  # the exit point, wrapped as the rebuild will wrap it
-        c0 = _cell_of(_wrapped(R[p, X] + R[p, VX] * dt, box[0])[0], 0, clen, nc)
-        c1 = _cell_of(_wrapped(R[p, Y] + R[p, VY] * dt, box[1])[0], 1, clen, nc)
-        c2 = _cell_of(_wrapped(R[p, Z] + R[p, VZ] * dt, box[2])[0], 2, clen, nc)
+        dt = E[p, EV_T] - R[p, TL]  # the exit point, and the centre the rebuild will make of it
+        vx, vy, vz = R[p, VX], R[p, VY], R[p, VZ]
+        x, y, z = new_centre(R[p, X] + vx * dt, R[p, Y] + vy * dt, R[p, Z] + vz * dt, vx, vy, vz, ahead, box)[:3]
+        c0 = _cell_of(x, 0, clen, nc)
+        c1 = _cell_of(y, 1, clen, nc)
+        c2 = _cell_of(z, 2, clen, nc)
         for r in range(offs.shape[0]):
             c = stencil_cell(c0, c1, c2, offs[r, 0], offs[r, 1], offs[r, 2], nc)[0]
             prefetch(CP, c)
@@ -683,22 +684,35 @@ def _cell_of(x, a, clen, nc):
     return min(max(c, np.int64(0)), nc[a] - 1)
 
 
+@njit(inline="always")
+def new_centre(px, py, pz, vx, vy, vz, ahead, box):
+    """The shell centre of a list rebuilt at the point p by a particle moving with velocity v: p moved
+    ``ahead`` (a distance below the shell's half-width delta) along v, wrapped into the box, and its image
+    change (the particle is shifted with it: a position and its centre always share a frame).  A particle
+    starts its shell a distance ``ahead`` behind the centre, so it crosses up to delta + ahead before
+    leaving instead of delta (docs/md.md, "The shell centre ahead").  ``ahead`` = 0: the centre is p."""
+    v2 = vx * vx + vy * vy + vz * vz
+    s = ahead / math.sqrt(v2) if v2 > 0.0 else 0.0
+    cx, jx = _wrapped(px + s * vx, box[0])
+    cy, jy = _wrapped(py + s * vy, box[1])
+    cz, jz = _wrapped(pz + s * vz, box[2])
+    return cx, cy, cz, jx, jy, jz
+
+
 REBUILT, GROW_LISTS, GROW_CELLS = 0, 1, 2
 
 
 @njit(inline="always")
-def rebuild(i, R, E, I, NB, CP, CN, box, clen, nc, offs, rl2, TMP, ADD, hint=False):
-    """Shell exit of particle i (synced): wrap its position into the box, make it the new shell centre and
-    rebuild its list, keeping the lists symmetric: only the partners whose entry changed are touched
+def rebuild(i, R, E, I, NB, CP, CN, box, clen, nc, offs, rl2, TMP, ADD, ahead, hint=False):
+    """Shell exit of particle i (synced): its new shell centre (:func:`new_centre`: ``ahead`` along its
+    velocity, wrapped into the box, the position shifted by the same image) and its list rebuilt around it, keeping the lists symmetric: only the partners whose entry changed are touched
     (dropped from or added to).  Returns REBUILT, or GROW_CELLS / GROW_LISTS, with nothing changed, if its
     new cell or a list (``NB[k, 0]`` the length of k's list, ``NB[k, 1:]`` its entries) would overflow;
     calling again after widening does the job.  The new partners' entries go to ``ADD[:n]``, n to
     ``ADD[cap]``.  With ``hint``, the new partners' list rows and positions are hinted as soon as they are
     known (the lists are edited next, the positions gathered after the commit)."""
     cap = NB.shape[1] - 1
-    x, jx = _wrapped(R[i, X], box[0])
-    y, jy = _wrapped(R[i, Y], box[1])
-    z, jz = _wrapped(R[i, Z], box[2])
+    x, y, z, jx, jy, jz = new_centre(R[i, X], R[i, Y], R[i, Z], R[i, VX], R[i, VY], R[i, VZ], ahead, box)
     c0 = _cell_of(x, 0, clen, nc)
     c1 = _cell_of(y, 1, clen, nc)
     c2 = _cell_of(z, 2, clen, nc)
@@ -732,7 +746,7 @@ def rebuild(i, R, E, I, NB, CP, CN, box, clen, nc, offs, rl2, TMP, ADD, hint=Fal
         NB[ADD[q] >> CODE_SHIFT, 0] -= 1
     if not ok:
         return GROW_LISTS
-    # commit: partners gone, partners new, i's list, the wrapped position as the new centre, its cell
+    # commit: partners gone, partners new, i's list, the position shifted with the centre, the centre, its cell
     for q in range(1, n_old + 1):
         e = NB[i, q]
         if not _has(TMP, 0, m, e):
@@ -746,9 +760,9 @@ def rebuild(i, R, E, I, NB, CP, CN, box, clen, nc, offs, rl2, TMP, ADD, hint=Fal
     for q in range(m):
         NB[i, q + 1] = TMP[q]
     NB[i, 0] = m
-    R[i, X] = x
-    R[i, Y] = y
-    R[i, Z] = z
+    R[i, X] -= jx * box[0]
+    R[i, Y] -= jy * box[1]
+    R[i, Z] -= jz * box[2]
     I[i, I_IX] += jx
     I[i, I_IX + 1] += jy
     I[i, I_IX + 2] += jz
@@ -856,6 +870,7 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par
     sig2 = sigma * sigma
     dsh2 = par[P_SHELL] ** 2
     rl2 = par[P_RLIST2]
+    ahead = par[P_AHEAD]
     tol = par[P_OVERLAP_TOL]
     tau = par[P_COLLAPSE_TAU]
     check = ipar[I_CHECK] != 0
@@ -885,7 +900,7 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par
                 _prefetch_next(nx, R, E, I, NB, CQ)
             nx = _peek(tree, T, HI, S)
             if nx >= 0:
-                _prefetch_partners(nx, R, E, I, NB, CQ, CP, CN, box, clen, nc, offs)
+                _prefetch_partners(nx, R, E, I, NB, CQ, CP, CN, box, clen, nc, offs, ahead)
         t = te
         nev += 1
         S[S_EVENTS] += 1
@@ -921,7 +936,7 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par
             # -------------------------------------------------------------------- shell exit: new list
             S[S_EXIT] += 1
             _sync(R, i, t)
-            res = rebuild(i, R, E, I, NB, CP, CN, box, clen, nc, offs, rl2, TMP, ADD, prefetching)
+            res = rebuild(i, R, E, I, NB, CP, CN, box, clen, nc, offs, rl2, TMP, ADD, ahead, prefetching)
             if res != REBUILT:
                 S[S_GROW] = res
                 S[S_EXIT] -= 1

@@ -661,10 +661,11 @@ class NeighbourListMD(EventDrivenMD):
     """
 
     ENGINE = "lists"
-    _TUNABLES = ("shell", "cell_min", "calendar", "bucket_events", "prefetch")
+    _TUNABLES = ("shell", "ahead", "cell_min", "calendar", "bucket_events", "prefetch")
     _STATE_ARRAYS = ("R", "E", "I", "NB", "CP", "CN", "T", "HK", "HI", "CQ", "BH", "F", "S")
+    _PAR_LISTS = (L.P_SHELL, L.P_RLIST2, L.P_BUCKET_EVENTS, L.P_AHEAD)  # saved with the state
 
-    def _setup(self, images, time, *, shell=None, cell_min=None, calendar=None, bucket_events=None,
+    def _setup(self, images, time, *, shell=None, ahead=None, cell_min=None, calendar=None, bucket_events=None,
                prefetch=None):
         n, dim = self.n, self.dim
         if n >= 1 << (31 - L.CODE_SHIFT):
@@ -674,6 +675,10 @@ class NeighbourListMD(EventDrivenMD):
         if not shell > 1.0:
             raise ValueError(f"shell (neighbour-list radius / sigma) must be > 1, got {shell:g}")
         shell = min(shell, max_shell(float(self.box.min()) / self.sigma))
+        ahead = config.MD_SHELL_AHEAD[dim] if ahead is None else float(ahead)
+        if not 0.0 <= ahead < 1.0:
+            raise ValueError(f"ahead (the shell centre's lead, a fraction of the shell's half-width) must be in "
+                             f"[0, 1), got {ahead:g}")
         calendar = config.MD_CALENDAR if calendar is None else calendar
         if calendar not in ("buckets", "tree"):
             raise ValueError(f"calendar must be 'buckets' or 'tree', got {calendar!r}")
@@ -687,6 +692,7 @@ class NeighbourListMD(EventDrivenMD):
         self._par[L.P_SHELL] = 0.5 * (shell - 1.0) * self.sigma
         self._par[L.P_RLIST2] = (shell * self.sigma * (1.0 + 1e-9)) ** 2
         self._par[L.P_BUCKET_EVENTS] = bucket_events
+        self._par[L.P_AHEAD] = ahead * self._par[L.P_SHELL]
         self._ipar[L.I_TREE] = int(calendar == "tree")
         self._ipar[L.I_PREFETCH] = int(config.MD_PREFETCH if prefetch is None else bool(prefetch))
         self.E = _aligned_empty((n, L.NEV), 64, np.float64)
@@ -749,12 +755,15 @@ class NeighbourListMD(EventDrivenMD):
         return 16 * math.ceil((need * 1.25 + 4) / 16)
 
     def _state_extra(self):
-        return {"nc": self.nc.copy(), "par_lists": self._par[[L.P_SHELL, L.P_RLIST2, L.P_BUCKET_EVENTS]].copy(),
+        return {"nc": self.nc.copy(), "par_lists": self._par[list(self._PAR_LISTS)].copy(),
                 "tree": np.array(int(self._ipar[L.I_TREE]))}
 
     def _restore(self, state):
         self._par, self._ipar = self._common_parameters(L.NPAR_L, L.NIPAR_L)
-        self._par[[L.P_SHELL, L.P_RLIST2, L.P_BUCKET_EVENTS]] = np.asarray(state["par_lists"], dtype=float)
+        par = np.asarray(state["par_lists"], dtype=float)  # a state saved before the centre lead: 3, lead 0
+        if par.shape not in ((3,), (len(self._PAR_LISTS),)):
+            raise ValueError("inconsistent engine state")
+        self._par[list(self._PAR_LISTS[:par.size])] = par
         self._ipar[L.I_TREE] = int(state["tree"])
         self._ipar[L.I_PREFETCH] = int(config.MD_PREFETCH)
         self.nc = np.asarray(state["nc"], dtype=np.int64).copy()
