@@ -179,7 +179,7 @@ MD_SHELL = {2: ((0.1, 3.0), (0.2, 3.0), (0.4, 1.5)), 3: ((0.2, 2.0), (0.25, 1.75
 #: half-width delta = (r_list - sigma) / 2, by dimension: the particle starts its shell that far behind the
 #: centre and crosses up to (1 + lead) delta before it leaves, so there are fewer shell exits per
 #: collision for the same lists (docs/md.md, "The shell centre ahead").
-MD_SHELL_AHEAD = {2: 0.0, 3: 0.0}
+MD_SHELL_AHEAD = {2: 0.8, 3: 0.8}
 #: Calendar of the "lists" engine: "buckets" (Paul's O(1) queue) or "tree" (the tournament tree, for
 #: comparison); mean events per bucket and the time span of the bucket ring, in mean event times.  32
 #: events per bucket (was 8): more events go straight into the current bucket's heap (cached) instead of

@@ -283,3 +283,59 @@ def test_shell_is_reduced_to_fit_small_boxes():
     assert math.isclose(e.shell, max_shell(2.5), rel_tol=1e-6) and 2 * e.shell - 1 < 2.5 / 2
     e.run(10.0)
     assert e.min_distance()[0] >= 1.0 - 1e-10
+
+
+def test_new_centre_leads_the_point_along_the_velocity_and_wraps_with_the_particle(dim):
+    """The centre of a rebuilt shell: the point moved ``ahead`` along the direction of motion, wrapped into
+    the box, with the image change that shifts the particle into the centre's frame; the point itself
+    when ``ahead`` = 0 or the particle is at rest."""
+    rng = np.random.default_rng(8)
+    box = np.array([7.0, 5.0, 6.0 if dim == 3 else 1.0])
+    for _ in range(300):
+        p = np.zeros(3)
+        v = np.zeros(3)
+        p[:dim] = rng.uniform(-0.6, 0.6, dim) + rng.choice([0.0, 1.0], dim) * box[:dim]  # near the faces
+        v[:dim] = rng.normal(size=dim) * rng.uniform(0.01, 10.0)
+        ahead = rng.uniform(0.0, 0.5)
+        c = np.array(L.new_centre(*p, *v, ahead, box))
+        want = p + ahead * v / np.linalg.norm(v)
+        image = np.floor(want / box)
+        assert np.array_equal(c[3:], image)
+        np.testing.assert_allclose(c[:3], want - image * box, rtol=0, atol=1e-14)
+        assert np.all(c[:dim] >= 0.0) and np.all(c[:dim] < box[:dim])
+        centred = p - np.floor(p / box) * box
+        assert np.array_equal(np.array(L.new_centre(*p, *v, 0.0, box))[:3], centred)
+        assert np.array_equal(np.array(L.new_centre(*p, 0.0, 0.0, 0.0, ahead, box))[:3], centred)
+
+
+def test_a_leading_centre_gives_fewer_exits_and_the_same_collisions(dim):
+    """With the centre ahead the particle crosses more of its shell before it leaves: fewer shell exits per
+    collision for the same lists (a random flight of free path ~sigma and shell half-width delta gives
+    about a quarter to a third fewer at a lead of 0.8 delta), and the same collisions (pair by pair, to
+    round-off, until chaos separates the two runs) as the centred shell."""
+    conf = random_configuration(400, 0.2 if dim == 2 else 0.25, dim, seed=4, melt=2)
+    runs = {a: EventDrivenMD.from_configuration(conf, alpha=0.9, delta=0.2, engine="lists", ahead=a,
+                                                log_collisions=400) for a in (0.0, 0.8)}
+    for e in runs.values():
+        e.run(events=20_000)
+        assert_lists_exact(e)
+    rate = {a: e.counters["exits"] / e.counters["collisions"] for a, e in runs.items()}
+    assert rate[0.8] < 0.85 * rate[0.0]
+    a, b = runs[0.0].collision_log(), runs[0.8].collision_log()
+    assert np.array_equal(a["i"], b["i"]) and np.array_equal(a["j"], b["j"])
+    np.testing.assert_allclose(a["t"], b["t"], rtol=1e-9)
+
+
+def test_a_state_saved_before_the_lead_resumes_centred_and_a_bad_lead_is_refused():
+    e = lists_engine(200, 0.3, 2, ahead=0.0)
+    e.run(events=2000)
+    st = e.state()
+    st["par_lists"] = st["par_lists"][:3]  # the layout of a state written before the lead existed
+    old = EventDrivenMD.from_state(st)
+    e.run(events=3000)
+    old.run(events=3000)
+    assert np.array_equal(old.positions, e.positions) and np.array_equal(old.velocities, e.velocities)
+    assert old._par[L.P_AHEAD] == 0.0
+    for bad in (-0.1, 1.0):
+        with pytest.raises(ValueError, match="ahead"):
+            lists_engine(50, 0.3, 2, ahead=bad)
