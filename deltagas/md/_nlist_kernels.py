@@ -27,6 +27,9 @@ min-heap ``HK/HI`` (key, particle; ``CQ[:, Q_HPOS]`` its position), those of the
 unsorted doubly linked lists (``BH`` heads, ``CQ[:, Q_PREV/Q_NEXT]``), later ones in an overflow list that
 is redistributed each time the bucket index wraps.  Insertion and removal are O(1) outside the heap and
 O(log m) inside it (m events per bucket); when the heap empties the next bucket's list is moved into it.
+That move is a chain of dependent loads (each node's links give the next node), one memory latency a node
+when the lists are not cached (large N); with prefetching on, a hint walker (:func:`cal_walk`) runs along
+the next buckets' lists one node an event ahead of the move, so that the move finds its nodes cached.
 w is set at every rebuild of the calendar (every renormalisation) from the mean time to the scheduled
 events, so that a bucket holds about ``par[P_BUCKET_EVENTS]`` events; nb (a power of two) covers about
 ``MD_CALENDAR_HORIZON`` mean event times.  The cell engine's tournament tree can be used instead
@@ -251,6 +254,40 @@ def cal_top(E, HK, HI, CQ, BH, F, S):
     return HI[1]
 
 
+@njit(inline="always")
+def cal_walk(w, E, CQ, BH, S):
+    """One step of the calendar's hint walker, w its node (-1 at the start): the walker runs along the
+    lists of the next two buckets, one node a step, hinting each node's links (``CQ``) and key
+    (``E[:, EV_T]``), so that the move of the next bucket into the heap, a chain of dependent loads,
+    finds its nodes cached.  Returns the new node (-1: none).  It only reads and hints: a node that has
+    left those two buckets (or the bucket it walked has been moved) restarts it at the next bucket's
+    head; at the end of the bucket after next it waits."""
+    mask = S[S_NB] - 1
+    s1 = (S[S_CB] + 1) & mask
+    s2 = (S[S_CB] + 2) & mask
+    q = -1
+    if w >= 0:
+        where = CQ[w, Q_WHERE]
+        if where == s1 or where == s2:
+            q = CQ[w, Q_NEXT]
+            if q < 0:
+                if where == s2:
+                    return w
+                q = BH[s2]
+                if q < 0:
+                    return w
+        else:
+            w = -1
+    if w < 0:
+        q = BH[s1]
+        if q < 0:
+            q = BH[s2]
+    if q >= 0:
+        prefetch(CQ, q)
+        prefetch(E, q)
+    return q
+
+
 @njit(**_JIT)
 def cal_build(t, E, HK, HI, CQ, BH, F, S, par):
     """Empty the calendar, choose the bucket width from the mean time to the scheduled events (about
@@ -323,6 +360,14 @@ def _peek2(tree, HK, HI, S):
     if size == 2:
         return np.int64(HI[2])
     return -1
+
+
+@njit(inline="always")
+def _walk(tree, w, E, CQ, BH, S):
+    """A step of the calendar's hint walker (:func:`cal_walk`); the tree has none."""
+    if tree:
+        return w
+    return cal_walk(w, E, CQ, BH, S)
 
 
 @njit(inline="always")
@@ -886,6 +931,7 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par
     nev = 0
     status = ST_TIME
     hinted = -1  # the partner whose neighbours' positions the last event hinted
+    walker = -1  # the calendar's hint walker: its node in the next buckets' lists
     while True:
         i, te = _next(tree, T, E, HK, HI, CQ, BH, F, S)
         if not te < t_stop:  # also stops on an empty calendar
@@ -901,6 +947,7 @@ def _events(R, E, I, NB, CP, CN, SH, T, HK, HI, CQ, BH, box, clen, nc, offs, par
             nx = _peek(tree, T, HI, S)
             if nx >= 0:
                 _prefetch_partners(nx, R, E, I, NB, CQ, CP, CN, box, clen, nc, offs, ahead)
+            walker = _walk(tree, walker, E, CQ, BH, S)  # the next bucket's list, a node an event
         t = te
         nev += 1
         S[S_EVENTS] += 1
