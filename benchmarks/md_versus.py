@@ -113,7 +113,7 @@ def main(argv=None):
     p.add_argument("--chunk", type=float, default=5e5, help="events per chunk (default 5e5)")
     p.add_argument("--warm", type=float, default=4.0, help="warm-up events per particle (default 4)")
     p.add_argument("--tuning", action="append", default=[], metavar="NAME=VALUE",
-                   help="lists-engine tuning of this tree's engine (shell, calendar, bucket_events, prefetch)")
+                   help="lists-engine tuning of this tree's engine (shell, ahead, calendar, bucket_events, prefetch)")
     p.add_argument("--control", action="store_true",
                    help="a second engine of the baseline in the same rounds: its ratio to the first is the noise "
                         "floor of the comparison")

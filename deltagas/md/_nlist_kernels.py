@@ -750,8 +750,9 @@ REBUILT, GROW_LISTS, GROW_CELLS = 0, 1, 2
 @njit(inline="always")
 def rebuild(i, R, E, I, NB, CP, CN, box, clen, nc, offs, rl2, TMP, ADD, ahead, hint=False):
     """Shell exit of particle i (synced): its new shell centre (:func:`new_centre`: ``ahead`` along its
-    velocity, wrapped into the box, the position shifted by the same image) and its list rebuilt around it, keeping the lists symmetric: only the partners whose entry changed are touched
-    (dropped from or added to).  Returns REBUILT, or GROW_CELLS / GROW_LISTS, with nothing changed, if its
+    velocity, wrapped into the box, the position shifted by the same image) and its list rebuilt around
+    it, keeping the lists symmetric: only the partners whose entry changed are touched (dropped from or
+    added to).  Returns REBUILT, or GROW_CELLS / GROW_LISTS, with nothing changed, if its
     new cell or a list (``NB[k, 0]`` the length of k's list, ``NB[k, 1:]`` its entries) would overflow;
     calling again after widening does the job.  The new partners' entries go to ``ADD[:n]``, n to
     ``ADD[cap]``.  With ``hint``, the new partners' list rows and positions are hinted as soon as they are

@@ -172,7 +172,7 @@ class EventDrivenMD:
         ``engine="lists"`` a :class:`NeighbourListMD`; both have this API and the same physics.  None or
         "auto" (the default) picks the faster one for the density, :func:`default_engine`.
     **tuning
-        Engine tunables: ``shell``, ``cell_min``, ``calendar``, ``bucket_events``, ``prefetch`` (lists),
+        Engine tunables: ``shell``, ``ahead``, ``cell_min``, ``calendar``, ``bucket_events``, ``prefetch`` (lists),
         ``cell_min``, ``occupancy`` (cells); see the engine classes.  Others: ValueError.
     """
 
@@ -652,11 +652,12 @@ class NeighbourListMD(EventDrivenMD):
     :func:`default_engine`; ``deltagas.md._nlist_kernels``).
 
     Each particle's events are its collisions with the particles listed within r_list = ``shell`` sigma
-    (default :func:`default_shell`, from ``config.MD_SHELL``) of its shell centre and the moment it has moved (r_list - sigma)/2
-    from that centre (then its list is rebuilt); Paul's bucketed calendar (``calendar="buckets"``, about
-    ``bucket_events`` events per bucket; ``"tree"`` uses the cell engine's tournament tree instead); the
-    shell centres are binned in cells of side >= max(r_list, ``cell_min`` sigma) scanned only at
-    rebuilds; storage re-sorted in Morton order.  In small boxes the shell is reduced to :func:`max_shell`,
+    (default :func:`default_shell`, from ``config.MD_SHELL``) of its shell centre and the moment it is
+    delta = (r_list - sigma)/2 from that centre (then its list is rebuilt around a new centre, ``ahead``
+    delta along its velocity, default ``config.MD_SHELL_AHEAD``: fewer exits for the same lists); Paul's
+    bucketed calendar (``calendar="buckets"``, about ``bucket_events`` events per bucket; ``"tree"`` uses
+    the cell engine's tournament tree instead); the shell centres are binned in cells of side
+    >= max(r_list, ``cell_min`` sigma) scanned only at rebuilds; storage re-sorted in Morton order.  In small boxes the shell is reduced to :func:`max_shell`,
     so that every listed pair keeps one nearest image between rebuilds.
     """
 
