@@ -657,8 +657,9 @@ class NeighbourListMD(EventDrivenMD):
     delta along its velocity, default ``config.MD_SHELL_AHEAD``: fewer exits for the same lists); Paul's
     bucketed calendar (``calendar="buckets"``, about ``bucket_events`` events per bucket; ``"tree"`` uses
     the cell engine's tournament tree instead); the shell centres are binned in cells of side
-    >= max(r_list, ``cell_min`` sigma) scanned only at rebuilds; storage re-sorted in Morton order.  In small boxes the shell is reduced to :func:`max_shell`,
-    so that every listed pair keeps one nearest image between rebuilds.
+    >= max(r_list, ``cell_min`` sigma) scanned only at rebuilds; storage re-sorted in Morton order.  In
+    small boxes the shell is reduced to :func:`max_shell`, so that every listed pair keeps one nearest
+    image between rebuilds.
     """
 
     ENGINE = "lists"
