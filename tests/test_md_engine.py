@@ -183,8 +183,9 @@ def _brute_force_configuration(dim):
 @functools.cache
 def _brute_force_collisions(dim, alpha, delta):
     """The first 300 collisions (t, i, j) of the all-pairs all-images engine from the configuration of
-    :func:`_brute_force_configuration`: they depend on neither the engine nor its cells, so the twelve cases
-    of a (dim, alpha, delta) share one run of the (slow, pure Python) reference."""
+    :func:`_brute_force_configuration`: they depend on neither the engine nor its cells, so the six cases
+    of a (dim, alpha, delta) (two engines, three cell counts) share one run of the (slow, pure Python)
+    reference."""
     conf = _brute_force_configuration(dim)
     ref = NaiveMD(conf.positions, conf.velocities, conf.box, alpha, delta).run(300)
     ref.setflags(write=False)
