@@ -163,18 +163,20 @@ DSMC_MIN_PER_CELL = 5
 #: the benchmark baseline), or "auto": "cells" below the packing fraction MD_LISTS_MIN_PHI[d], "lists" at
 #: and above it (deltagas.md.engine.default_engine).
 MD_ENGINE = "auto"
-#: Crossover packing fraction of "auto", by dimension: below it the lists engine spends most of its time on
-#: shell exits (their number per collision grows like the mean free path) and the cells engine is faster.
-#: Measured with both engines in one run, benchmarks/md_throughput.py: docs/md.md, "Choice of engine".
-MD_LISTS_MIN_PHI = {2: 0.15, 3: 0.2}
+#: Crossover packing fraction of "auto", by dimension: the lowest density where both engines were timed in
+#: one run (benchmarks/md_throughput.py) and the lists engine, with its dilute shells, was the faster one
+#: (1.15-1.23x at phi = 0.005 in d = 2, 1.72x at 0.02 in d = 3); below it, not measured, the cells engine
+#: stays the default: docs/md.md, "Choice of engine".
+MD_LISTS_MIN_PHI = {2: 0.005, 3: 0.02}
 #: Neighbour-list radius r_list / sigma of the "lists" engine, by dimension, as (packing fraction, r_list)
 #: points interpolated linearly in phi (constant outside): a particle leaves its shell (and rebuilds its
 #: list) after moving (r_list - sigma) / 2 from where the list was built.  A larger shell trades shell exits
 #: (the largest cost per collision) for longer lists; the values are the best of shell scans at
-#: phi = 0.1-0.2 (d = 2; at phi = 0.2 quiet scans at N = 1e4, 1e5 and 1e6) and 0.15-0.25 (d = 3); the
-#: dense points (phi >= 0.4) are not tuned.  The scans and
-#: the profile: docs/md.md, section "Performance".
-MD_SHELL = {2: ((0.1, 3.0), (0.2, 3.0), (0.4, 1.5)), 3: ((0.2, 2.0), (0.25, 1.75), (0.45, 1.3))}
+#: phi = 0.01-0.2 (d = 2; at phi = 0.2 quiet scans at N = 1e4, 1e5 and 1e6) and 0.05-0.25 (d = 3): the
+#: best shell lists about 6-8 neighbours (d = 2) and 10 (d = 3) at every density.  The dense points
+#: (phi >= 0.4) are not tuned.  The scans and the profile: docs/md.md, "Performance" and "Choice of engine".
+MD_SHELL = {2: ((0.01, 12.0), (0.02, 10.0), (0.05, 6.0), (0.1, 4.0), (0.2, 3.0), (0.4, 1.5)),
+            3: ((0.05, 3.0), (0.1, 2.3), (0.2, 2.0), (0.25, 1.75), (0.45, 1.3))}
 #: Lead of a rebuilt list's shell centre along the particle's velocity, as a fraction of the shell's
 #: half-width delta = (r_list - sigma) / 2, by dimension: the particle starts its shell that far behind the
 #: centre and crosses up to (1 + lead) delta before it leaves, so there are fewer shell exits per

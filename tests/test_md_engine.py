@@ -279,22 +279,22 @@ def test_engine_choice_and_old_states():
 @pytest.mark.parametrize("dim", [2, 3])
 def test_default_engine_by_density(dim, monkeypatch):
     """The default engine is the faster one at the densities measured with both engines in one run
-    (docs/md.md, "Choice of engine"): cells where the lists engine was the slower one (phi = 0.01 and 0.05:
-    0.23-0.78x), lists at the target rows of the benchmark (phi = 0.2 in d = 2, 0.25 in d = 3); the
-    switch is at config.MD_LISTS_MIN_PHI; a tunable of one engine picks that engine; a fixed
-    config.MD_ENGINE wins over the density."""
+    (docs/md.md, "Choice of engine"): lists wherever it was the faster one (with its dilute shells it won
+    1.15-1.89x from phi = 0.005 in d = 2 and 1.33-1.72x from 0.02 in d = 3), cells below that (not
+    measured there); the switch is at config.MD_LISTS_MIN_PHI;
+    a tunable of one engine picks that engine; a fixed config.MD_ENGINE wins over the density."""
     monkeypatch.setattr(config, "MD_ENGINE", "auto")
-    for phi in (0.01, 0.05):
-        assert default_engine(phi, dim) == "cells"
-    assert default_engine({2: 0.2, 3: 0.25}[dim], dim) == "lists"
+    for phi in {2: (0.005, 0.01, 0.05, 0.1, 0.2), 3: (0.02, 0.05, 0.1, 0.25)}[dim]:
+        assert default_engine(phi, dim) == "lists"
+    assert default_engine(0.001, dim) == "cells"
     assert default_engine(0.45, dim) == "lists"
     thr = config.MD_LISTS_MIN_PHI[dim]
     assert default_engine(thr, dim) == "lists" and default_engine(thr * (1 - 1e-9), dim) == "cells"
-    assert default_engine(0.01, dim, ["shell"]) == "lists"
+    assert default_engine(0.001, dim, ["shell"]) == "lists"
     assert default_engine(0.45, dim, ["occupancy"]) == "cells"
-    assert default_engine(0.01, dim, ["cell_min"]) == "cells"  # a tunable of both engines: by density
+    assert default_engine(0.001, dim, ["cell_min"]) == "cells"  # a tunable of both engines: by density
     monkeypatch.setattr(config, "MD_ENGINE", "lists")
-    assert default_engine(0.01, dim) == "lists"
+    assert default_engine(0.001, dim) == "lists"
 
 
 def test_clock_renormalisation_keeps_absolute_time(eng):

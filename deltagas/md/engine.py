@@ -1,10 +1,10 @@
 """Event-driven molecular dynamics of Delta-model disks (d = 2) and spheres (d = 3) in a periodic box.
 
 :class:`EventDrivenMD` is a thin, validated layer over numba kernels, with two engines behind one API
-(``engine=``): ``"lists"`` (the default at moderate and high density, ``deltagas.md._nlist_kernels``: neighbour lists with a shell,
+(``engine=``): ``"lists"`` (the default from phi = 0.005 in d = 2 and 0.02 in d = 3, ``deltagas.md._nlist_kernels``: neighbour lists with a shell,
 Paul's bucketed O(1) calendar, storage in Morton order) and ``"cells"`` (``deltagas.md._kernels``:
-cell lists, a tournament tree; the earlier engine, the benchmark baseline and the default in dilute
-systems, where it is the faster one: :func:`default_engine`).  Both keep one event per
+cell lists, a tournament tree; the earlier engine, the benchmark baseline and the default in very dilute
+systems, below the densities where the lists engine was measured faster: :func:`default_engine`).  Both keep one event per
 particle with lazy invalidation by collision counters and lazy streaming, renumber the particles in
 spatial order from time to time (arrays handed out are always in the original particle order), and share
 the collision, its observables and the clock handling.  The dynamics is exact: particles fly freely between binary collisions, which follow
@@ -94,9 +94,8 @@ def _engine_class(name):
 def default_engine(phi, dim, tuning=()):
     """The engine ``engine=None`` (or ``"auto"``) picks: the one that a tunable in ``tuning`` belongs to
     (``shell`` -> "lists", ``occupancy`` -> "cells"), else ``config.MD_ENGINE`` unless that is "auto", else
-    by density: "cells" below ``config.MD_LISTS_MIN_PHI[dim]`` (where the neighbour-list engine spends most
-    of its time on shell exits and is the slower one, as measured in docs/md.md, "Choice of engine"),
-    "lists" at and above it."""
+    by density: "cells" below ``config.MD_LISTS_MIN_PHI[dim]`` (the lowest density where the neighbour-list
+    engine was measured, and faster: docs/md.md, "Choice of engine"), "lists" at and above it."""
     own = {name for name in tuning if name not in set(CellListMD._TUNABLES) & set(NeighbourListMD._TUNABLES)}
     for cls in (NeighbourListMD, CellListMD):
         if own and own <= set(cls._TUNABLES):
