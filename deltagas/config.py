@@ -172,11 +172,11 @@ MD_LISTS_MIN_PHI = {2: 0.005, 3: 0.02}
 #: points interpolated linearly in phi (constant outside): a particle leaves its shell (and rebuilds its
 #: list) after moving (r_list - sigma) / 2 from where the list was built.  A larger shell trades shell exits
 #: (the largest cost per collision) for longer lists; the values are the best of shell scans at
-#: phi = 0.01-0.2 (d = 2; at phi = 0.2 quiet scans at N = 1e4, 1e5 and 1e6) and 0.05-0.25 (d = 3): the
-#: best shell lists about 6-8 neighbours (d = 2) and 10 (d = 3) at every density.  The dense points
-#: (phi >= 0.4) are not tuned.  The scans and the profile: docs/md.md, "Performance" and "Choice of engine".
-MD_SHELL = {2: ((0.01, 12.0), (0.02, 10.0), (0.05, 6.0), (0.1, 4.0), (0.2, 3.0), (0.4, 1.5)),
-            3: ((0.05, 3.0), (0.1, 2.3), (0.2, 2.0), (0.25, 1.75), (0.45, 1.3))}
+#: phi = 0.01-0.4 (d = 2; at phi = 0.2 quiet scans at N = 1e4, 1e5 and 1e6) and 0.05-0.45 (d = 3): the
+#: best shell lists about 6-8 neighbours (d = 2) and 10-11 (d = 3) at every density.  The scans and the
+#: profile: docs/md.md, "Performance", "Choice of engine" and "Dense shells".
+MD_SHELL = {2: ((0.01, 12.0), (0.02, 10.0), (0.05, 6.0), (0.1, 4.0), (0.2, 3.0), (0.4, 2.0)),
+            3: ((0.05, 3.0), (0.1, 2.3), (0.2, 2.0), (0.25, 1.75), (0.45, 1.45))}
 #: Lead of a rebuilt list's shell centre along the particle's velocity, as a fraction of the shell's
 #: half-width delta = (r_list - sigma) / 2, by dimension: the particle starts its shell that far behind the
 #: centre and crosses up to (1 + lead) delta before it leaves, so there are fewer shell exits per
