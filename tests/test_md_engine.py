@@ -281,8 +281,8 @@ def test_default_engine_by_density(dim, monkeypatch):
     """The default engine is the faster one at the densities measured with both engines in one run
     (docs/md.md, "Choice of engine"): lists wherever it was the faster one (with its dilute shells it won
     1.15-1.89x from phi = 0.005 in d = 2 and 1.33-1.72x from 0.02 in d = 3), cells below that (not
-    measured there); the switch is at config.MD_LISTS_MIN_PHI;
-    a tunable of one engine picks that engine; a fixed config.MD_ENGINE wins over the density."""
+    measured there); the switch is at config.MD_LISTS_MIN_PHI; a tunable of one engine picks that engine;
+    a fixed config.MD_ENGINE wins over the density."""
     monkeypatch.setattr(config, "MD_ENGINE", "auto")
     for phi in {2: (0.005, 0.01, 0.05, 0.1, 0.2), 3: (0.02, 0.05, 0.1, 0.25)}[dim]:
         assert default_engine(phi, dim) == "lists"

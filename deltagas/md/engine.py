@@ -1,10 +1,11 @@
 """Event-driven molecular dynamics of Delta-model disks (d = 2) and spheres (d = 3) in a periodic box.
 
 :class:`EventDrivenMD` is a thin, validated layer over numba kernels, with two engines behind one API
-(``engine=``): ``"lists"`` (the default from phi = 0.005 in d = 2 and 0.02 in d = 3, ``deltagas.md._nlist_kernels``: neighbour lists with a shell,
-Paul's bucketed O(1) calendar, storage in Morton order) and ``"cells"`` (``deltagas.md._kernels``:
-cell lists, a tournament tree; the earlier engine, the benchmark baseline and the default in very dilute
-systems, below the densities where the lists engine was measured faster: :func:`default_engine`).  Both keep one event per
+(``engine=``): ``"lists"`` (the default from phi = 0.005 in d = 2 and 0.02 in d = 3,
+``deltagas.md._nlist_kernels``: neighbour lists with a shell, Paul's bucketed O(1) calendar, storage in
+Morton order) and ``"cells"`` (``deltagas.md._kernels``: cell lists, a tournament tree; the earlier engine,
+the benchmark baseline and the default in very dilute systems, below the densities where the lists engine
+was measured faster: :func:`default_engine`).  Both keep one event per
 particle with lazy invalidation by collision counters and lazy streaming, renumber the particles in
 spatial order from time to time (arrays handed out are always in the original particle order), and share
 the collision, its observables and the clock handling.  The dynamics is exact: particles fly freely between binary collisions, which follow
