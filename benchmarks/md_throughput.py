@@ -41,7 +41,6 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from anywhere without installing
 
@@ -72,14 +71,9 @@ def _delta(alpha, dim):
     return float(steady_state(alpha, dim).delta_star) * math.sqrt(2.0)  # Delta* = Delta / (2T/m)^(1/2)
 
 
-def engine_bytes(e):
-    """Bytes of the engine's arrays (its whole state)."""
-    return int(sum(np.asarray(v).nbytes for v in e.state().values()))
-
-
 def measure(conf, name, alpha, delta, repeats, events, warm, **tuning):
     e = EventDrivenMD.from_configuration(conf, alpha=alpha, delta=delta, engine=name, **tuning)
-    nbytes = engine_bytes(e)
+    nbytes = e.nbytes
     e.run(events=int(warm * e.n))
     e.sort()
     m = int(events or max(1_000_000, e.n))

@@ -7,6 +7,10 @@ Under ``NUMBA_DISABLE_JIT=1`` (coverage runs) it is a no-op Python function.
 
 from __future__ import annotations
 
+import functools
+import glob
+import os
+
 import numba
 from llvmlite import ir
 from numba import types
@@ -46,6 +50,34 @@ def prefetch_at(typingctx, arr, idx, col):
     """Software prefetch of ``arr[idx, col]`` (2-d) or of the start of ``arr[idx, col]`` (n-d, n > 2): a
     later cache line of a long row."""
     return types.void(arr, idx, col), _prefetch_codegen(1)
+
+
+#: last-level cache assumed where the host does not say (bytes; the 16 MB of the machines this was tuned on)
+DEFAULT_CACHE_BYTES = 16 << 20
+
+
+def _size_bytes(text):
+    """A sysfs cache size ("16384K", "2M", "512") in bytes."""
+    text = text.strip().upper()
+    scale = {"K": 1 << 10, "M": 1 << 20, "G": 1 << 30}.get(text[-1:], 1)
+    return int(text.rstrip("KMG")) * scale
+
+
+@functools.lru_cache(maxsize=None)
+def last_level_cache_bytes(root="/sys/devices/system/cpu/cpu0/cache"):
+    """Size of the largest data (or unified) cache of CPU 0, in bytes, from Linux's sysfs; the
+    ``DEFAULT_CACHE_BYTES`` where that is not readable (another OS, a container without /sys)."""
+    best = 0
+    for d in glob.glob(os.path.join(root, "index*")):
+        try:
+            with open(os.path.join(d, "type")) as f:
+                if f.read().strip() == "Instruction":
+                    continue
+            with open(os.path.join(d, "size")) as f:
+                best = max(best, _size_bytes(f.read()))
+        except (OSError, ValueError):
+            continue
+    return best or DEFAULT_CACHE_BYTES
 
 
 if numba.config.DISABLE_JIT:  # pure-Python runs (coverage): an intrinsic cannot run there; a hint may vanish

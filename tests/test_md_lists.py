@@ -114,14 +114,47 @@ def test_calendars_and_the_prefetch_hint_change_nothing(dim):
     distinct), and prefetching is only a hint: the runs are the same trajectory bit for bit."""
     conf = random_configuration(400, 0.3, dim, seed=4, melt=2)
     runs = []
-    for kw in ({}, {"calendar": "tree"}, {"prefetch": False}, {"bucket_events": 2.0}, {"bucket_events": 8.0}):
+    for kw in ({"prefetch": True}, {"calendar": "tree"}, {"prefetch": False}, {"bucket_events": 2.0},
+               {"bucket_events": 8.0}):
         e = EventDrivenMD.from_configuration(conf, alpha=0.8, delta=0.3, engine="lists", **kw)
         e.run(events=40_000)
         runs.append(e)
+    assert [e._ipar[L.I_PREFETCH] for e in runs[:3]] == [1, 0, 0]  # this small system: no hints by default
     for e in runs[1:]:
         assert np.array_equal(e.positions, runs[0].positions) and np.array_equal(e.velocities, runs[0].velocities)
         assert e.counters["collisions"] == runs[0].counters["collisions"]
     assert runs[0].counters["bucket_advances"] > 0
+
+
+def test_hints_follow_the_arrays_against_the_cache(monkeypatch, tmp_path):
+    """prefetch "auto" (the default) hints only when the engine's arrays exceed the set fraction of the
+    last-level cache; True / False force it, on a restored state too; other values are refused.  The
+    cache size is read from sysfs, the largest data or unified cache, with a default where it cannot be."""
+    from deltagas import _prefetch, config
+    from deltagas.md import engine as md_engine
+
+    conf = random_configuration(300, 0.3, 2, seed=4, melt=1)
+    e = EventDrivenMD.from_configuration(conf, alpha=0.9, delta=0.2, engine="lists")
+    assert 0 < e.nbytes < 1 << 20 and e._ipar[L.I_PREFETCH] == 0
+    monkeypatch.setattr(md_engine, "last_level_cache_bytes", lambda: 2 * e.nbytes)
+    monkeypatch.setattr(config, "MD_PREFETCH_CACHE_FRACTION", 0.55)
+    assert EventDrivenMD.from_configuration(conf, alpha=0.9, delta=0.2, engine="lists")._ipar[L.I_PREFETCH] == 0
+    monkeypatch.setattr(config, "MD_PREFETCH_CACHE_FRACTION", 0.45)
+    f = EventDrivenMD.from_configuration(conf, alpha=0.9, delta=0.2, engine="lists")
+    assert f._ipar[L.I_PREFETCH] == 1 and EventDrivenMD.from_state(e.state())._ipar[L.I_PREFETCH] == 1
+    assert EventDrivenMD.from_configuration(conf, alpha=0.9, delta=0.2, engine="lists",
+                                            prefetch=False)._ipar[L.I_PREFETCH] == 0
+    monkeypatch.setattr(config, "MD_PREFETCH", True)
+    assert EventDrivenMD.from_state(e.state())._ipar[L.I_PREFETCH] == 1
+    with pytest.raises(ValueError, match="prefetch"):
+        EventDrivenMD.from_configuration(conf, alpha=0.9, delta=0.2, engine="lists", prefetch="sometimes")
+    # the cache size from a sysfs-like tree: the largest non-instruction cache; the default without one
+    for name, kind, size in (("index0", "Data", "48K"), ("index1", "Instruction", "64M"), ("index3", "Unified", "32M")):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "type").write_text(kind + "\n")
+        (tmp_path / name / "size").write_text(size + "\n")
+    assert _prefetch.last_level_cache_bytes(str(tmp_path)) == 32 << 20
+    assert _prefetch.last_level_cache_bytes(str(tmp_path / "none")) == _prefetch.DEFAULT_CACHE_BYTES
 
 
 # ------------------------------------------------------------------------------------ neighbour lists

@@ -24,6 +24,7 @@ import math
 import numpy as np
 
 from .. import config
+from .._prefetch import last_level_cache_bytes
 from .._validation import check_alpha, check_delta, check_positive
 from ..theory.gas import packing_fraction
 from . import _kernels as K
@@ -282,6 +283,11 @@ class EventDrivenMD:
         d["engine"] = np.array(_ENGINE_CODES[self.ENGINE])
         d.update(self._state_extra())
         return d
+
+    @property
+    def nbytes(self) -> int:
+        """Bytes of the engine's arrays (its state: particles, events, lists or cells, calendar)."""
+        return int(sum(getattr(self, k).nbytes for k in self._STATE_ARRAYS))
 
     def parameters(self) -> dict:
         return {"n": self.n, "dim": self.dim, "alpha": self.alpha, "delta": self.delta, "sigma": self.sigma,
@@ -647,6 +653,16 @@ class CellListMD(EventDrivenMD):
         return f"engine='cells', cells={tuple(self.nc[:self.dim])}"
 
 
+def _prefetch_choice(prefetch):
+    """``prefetch`` (None: ``config.MD_PREFETCH``) as True, False or "auto"; anything else: ValueError."""
+    choice = config.MD_PREFETCH if prefetch is None else prefetch
+    if isinstance(choice, str):
+        if choice != "auto":
+            raise ValueError(f"prefetch must be True, False or 'auto', got {choice!r}")
+        return choice
+    return bool(choice)
+
+
 class NeighbourListMD(EventDrivenMD):
     """The neighbour-list engine (``engine="lists"``, the default above a packing fraction, see
     :func:`default_engine`; ``deltagas.md._nlist_kernels``).
@@ -657,7 +673,10 @@ class NeighbourListMD(EventDrivenMD):
     delta along its velocity, default ``config.MD_SHELL_AHEAD``: fewer exits for the same lists); Paul's
     bucketed calendar (``calendar="buckets"``, about ``bucket_events`` events per bucket; ``"tree"`` uses
     the cell engine's tournament tree instead); the shell centres are binned in cells of side
-    >= max(r_list, ``cell_min`` sigma) scanned only at rebuilds; storage re-sorted in Morton order.  In
+    >= max(r_list, ``cell_min`` sigma) scanned only at rebuilds; storage re-sorted in Morton order.
+    ``prefetch`` (True, False, default ``config.MD_PREFETCH`` "auto": only when the arrays,
+    :attr:`nbytes`, exceed ``config.MD_PREFETCH_CACHE_FRACTION`` of the last-level cache) hints the next
+    events' records into the caches; it changes no number.  In
     small boxes the shell is reduced to :func:`max_shell`, so that every listed pair keeps one nearest
     image between rebuilds.
     """
@@ -681,6 +700,7 @@ class NeighbourListMD(EventDrivenMD):
         if not 0.0 <= ahead < 1.0:
             raise ValueError(f"ahead (the shell centre's lead, a fraction of the shell's half-width) must be in "
                              f"[0, 1), got {ahead:g}")
+        _prefetch_choice(prefetch)  # a bad value fails before the lists are built
         calendar = config.MD_CALENDAR if calendar is None else calendar
         if calendar not in ("buckets", "tree"):
             raise ValueError(f"calendar must be 'buckets' or 'tree', got {calendar!r}")
@@ -696,7 +716,6 @@ class NeighbourListMD(EventDrivenMD):
         self._par[L.P_BUCKET_EVENTS] = bucket_events
         self._par[L.P_AHEAD] = ahead * self._par[L.P_SHELL]
         self._ipar[L.I_TREE] = int(calendar == "tree")
-        self._ipar[L.I_PREFETCH] = int(config.MD_PREFETCH if prefetch is None else bool(prefetch))
         self.E = _aligned_empty((n, L.NEV), 64, np.float64)
         self.E[:] = 0.0
         self.E[:, [L.EV_T, L.TCOL, L.T2]] = np.inf
@@ -708,6 +727,18 @@ class NeighbourListMD(EventDrivenMD):
         self._alloc_calendar()
         self._fill_cells()
         self._build_lists()
+        self._ipar[L.I_PREFETCH] = self._hints(prefetch)
+
+    def _hints(self, prefetch=None):
+        """Whether the event loop hints the next events' records into the caches: ``prefetch`` (True or
+        False), or, for None or "auto" with ``config.MD_PREFETCH`` "auto", only when the engine's arrays
+        exceed ``config.MD_PREFETCH_CACHE_FRACTION`` of the last-level cache (below, the records are
+        cached and the hints are only instructions: docs/md.md, "Hints only where the arrays leave the
+        cache").  A hint changes no number."""
+        choice = _prefetch_choice(prefetch)
+        if choice == "auto":
+            return int(self.nbytes > config.MD_PREFETCH_CACHE_FRACTION * last_level_cache_bytes())
+        return int(choice)
 
     def _alloc_calendar(self):
         n = self.n
@@ -767,7 +798,6 @@ class NeighbourListMD(EventDrivenMD):
             raise ValueError("inconsistent engine state")
         self._par[list(self._PAR_LISTS[:par.size])] = par
         self._ipar[L.I_TREE] = int(state["tree"])
-        self._ipar[L.I_PREFETCH] = int(config.MD_PREFETCH)
         self.nc = np.asarray(state["nc"], dtype=np.int64).copy()
         self._clen = self._box3 / self.nc
         self._SH = L.shift_table(self._box3)
@@ -775,6 +805,7 @@ class NeighbourListMD(EventDrivenMD):
         if (self.E.shape != (self.n, L.NEV) or self.CN.size != int(np.prod(self.nc))
                 or self.CQ.shape != (self.n, L.NQ) or self.S.size != L.NS_L):
             raise ValueError("inconsistent engine state")
+        self._ipar[L.I_PREFETCH] = self._hints()
 
     def _init_events(self):
         L.init_events(self.R, self.E, self.I, self.NB, self._SH, self.T, self.HK, self.HI, self.CQ, self.BH,
