@@ -193,7 +193,7 @@ MD_CALENDAR_EVENTS_PER_BUCKET = 32.0
 MD_CALENDAR_HORIZON = 8.0
 #: Software prefetch of the next events' records in the lists engine (a hint: changes no number): True,
 #: False, or "auto": on when the engine's arrays exceed MD_PREFETCH_CACHE_FRACTION of the last-level
-#: cache (:func:`deltagas._prefetch.last_level_cache_bytes`).  When they fit, the hints only cost
+#: cache (``deltagas._prefetch.last_level_cache_bytes``, from sysfs).  When they fit, the hints only cost
 #: instructions: without them 3-10 % faster below about 6 MB on a 16 MB cache (d = 2 N = 3000 +8.6 %,
 #: 1e4 +3.5 %, 15 000 +3 %; d = 3 N = 2000 +10 %, 6912 +3-5 %), level at 7-8 MB, and with them 1.07-1.6x
 #: faster from 16 384 (d = 3) and 40 000 (d = 2) particles on (docs/md.md, "Hints only where the
