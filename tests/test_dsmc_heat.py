@@ -294,14 +294,9 @@ def test_elastic_sonine_series_reproduces_the_hard_sphere_values():
 
 
 def _window_scan():
-    import importlib.util
-    from pathlib import Path
+    from repo_files import load_module
 
-    path = Path(__file__).resolve().parents[1] / "scripts" / "heat_window_scan.py"
-    spec = importlib.util.spec_from_file_location("heat_window_scan", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_module("scripts/heat_window_scan.py")
 
 
 def test_window_scan_refits_a_stored_run_from_its_own_window_to_the_same_values(dim):

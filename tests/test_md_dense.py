@@ -2,10 +2,10 @@
 
 import json
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
+from repo_files import load_module
 
 from deltagas.md.dense import (MDDenseResult, _traceless_components, helfand_slope, mean_square_increment,
                                run_dense)
@@ -13,12 +13,7 @@ from deltagas.md.dense import (MDDenseResult, _traceless_components, helfand_slo
 
 def _script(name):
     """A module of scripts/ (imported from its file)."""
-    import importlib.util
-
-    spec = importlib.util.spec_from_file_location(name, Path(__file__).resolve().parents[1] / "scripts" / f"{name}.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_module(f"scripts/{name}.py")
 
 
 def _without_timing(res):
