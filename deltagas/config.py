@@ -192,14 +192,14 @@ MD_CALENDAR = "buckets"
 MD_CALENDAR_EVENTS_PER_BUCKET = 32.0
 MD_CALENDAR_HORIZON = 8.0
 #: Software prefetch of the next events' records in the lists engine (a hint: changes no number): True,
-#: False, or "auto": on when the engine's arrays exceed MD_PREFETCH_CACHE_FRACTION of the last-level
+#: False, or "auto": on when the engine's arrays exceed MD_PREFETCH_CACHE_FRACTION[d] of the last-level
 #: cache (``deltagas._prefetch.last_level_cache_bytes``, from sysfs).  When they fit, the hints only cost
-#: instructions: without them 3-10 % faster below about 6 MB on a 16 MB cache (d = 2 N = 3000 +8.6 %,
-#: 1e4 +3.5 %, 15 000 +3 %; d = 3 N = 2000 +10 %, 6912 +3-5 %), level at 7-8 MB, and with them 1.07-1.6x
-#: faster from 16 384 (d = 3) and 40 000 (d = 2) particles on (docs/md.md, "Hints only where the
-#: arrays leave the cache").
+#: instructions; measured on a 16 MiB cache (docs/md.md, "Hints only where the arrays leave the cache"):
+#: d = 2 without them 3-9 % faster up to 6 MiB (N = 3000 +8.6 %, 1e4 +3.5 %, 15 000 +3-4 %), level at
+#: 8 MiB, with them 1.4x at 16 MiB; d = 3 without them 2-11 % faster up to 3 MiB (N = 2000 +10 %, 6912
+#: +3-6 %), level at 4-5 MiB, with them 1.04-1.09x from 5 MiB and 1.2-1.3x at 14 MiB (N = 32 000).
 MD_PREFETCH = "auto"
-MD_PREFETCH_CACHE_FRACTION = 0.4
+MD_PREFETCH_CACHE_FRACTION = {2: 0.4, 3: 0.25}
 #: Smallest cell side of the MD cell lists, in units of sigma (>= 1: the 3^d neighbouring cells then hold
 #: every possible collision partner).
 MD_CELL_MIN = 1.0

@@ -126,20 +126,22 @@ def test_calendars_and_the_prefetch_hint_change_nothing(dim):
     assert runs[0].counters["bucket_advances"] > 0
 
 
-def test_hints_follow_the_arrays_against_the_cache(monkeypatch, tmp_path):
-    """prefetch "auto" (the default) hints only when the engine's arrays exceed the set fraction of the
-    last-level cache; True / False force it, on a restored state too; other values are refused.  The
-    cache size is read from sysfs, the largest data or unified cache, with a default where it cannot be."""
+def test_hints_follow_the_arrays_against_the_cache(dim, monkeypatch, tmp_path):
+    """prefetch "auto" (the default) hints only when the engine's arrays exceed the fraction of the
+    last-level cache set for the dimension; True / False force it, on a restored state too; other values
+    are refused.  The cache size is read from sysfs, the largest data or unified cache, with a default
+    where it cannot be."""
     from deltagas import _prefetch, config
     from deltagas.md import engine as md_engine
 
-    conf = random_configuration(300, 0.3, 2, seed=4, melt=1)
+    conf = random_configuration(300, 0.3, dim, seed=4, melt=1)
     e = EventDrivenMD.from_configuration(conf, alpha=0.9, delta=0.2, engine="lists")
     assert 0 < e.nbytes < 1 << 20 and e._ipar[L.I_PREFETCH] == 0
+    other = 5 - dim
     monkeypatch.setattr(md_engine, "last_level_cache_bytes", lambda: 2 * e.nbytes)
-    monkeypatch.setattr(config, "MD_PREFETCH_CACHE_FRACTION", 0.55)
+    monkeypatch.setattr(config, "MD_PREFETCH_CACHE_FRACTION", {dim: 0.55, other: 0.01})
     assert EventDrivenMD.from_configuration(conf, alpha=0.9, delta=0.2, engine="lists")._ipar[L.I_PREFETCH] == 0
-    monkeypatch.setattr(config, "MD_PREFETCH_CACHE_FRACTION", 0.45)
+    monkeypatch.setattr(config, "MD_PREFETCH_CACHE_FRACTION", {dim: 0.45, other: 0.99})
     f = EventDrivenMD.from_configuration(conf, alpha=0.9, delta=0.2, engine="lists")
     assert f._ipar[L.I_PREFETCH] == 1 and EventDrivenMD.from_state(e.state())._ipar[L.I_PREFETCH] == 1
     assert EventDrivenMD.from_configuration(conf, alpha=0.9, delta=0.2, engine="lists",

@@ -675,7 +675,7 @@ class NeighbourListMD(EventDrivenMD):
     the cell engine's tournament tree instead); the shell centres are binned in cells of side
     >= max(r_list, ``cell_min`` sigma) scanned only at rebuilds; storage re-sorted in Morton order.
     ``prefetch`` (True, False, default ``config.MD_PREFETCH`` "auto": only when the arrays,
-    :attr:`nbytes`, exceed ``config.MD_PREFETCH_CACHE_FRACTION`` of the last-level cache) hints the next
+    :attr:`nbytes`, exceed ``config.MD_PREFETCH_CACHE_FRACTION[d]`` of the last-level cache) hints the next
     events' records into the caches; it changes no number.  In
     small boxes the shell is reduced to :func:`max_shell`, so that every listed pair keeps one nearest
     image between rebuilds.
@@ -732,12 +732,12 @@ class NeighbourListMD(EventDrivenMD):
     def _hints(self, prefetch=None):
         """Whether the event loop hints the next events' records into the caches: ``prefetch`` (True or
         False), or, for None or "auto" with ``config.MD_PREFETCH`` "auto", only when the engine's arrays
-        exceed ``config.MD_PREFETCH_CACHE_FRACTION`` of the last-level cache (below, the records are
+        exceed ``config.MD_PREFETCH_CACHE_FRACTION[d]`` of the last-level cache (below, the records are
         cached and the hints are only instructions: docs/md.md, "Hints only where the arrays leave the
         cache").  A hint changes no number."""
         choice = _prefetch_choice(prefetch)
         if choice == "auto":
-            return int(self.nbytes > config.MD_PREFETCH_CACHE_FRACTION * last_level_cache_bytes())
+            return int(self.nbytes > config.MD_PREFETCH_CACHE_FRACTION[self.dim] * last_level_cache_bytes())
         return int(choice)
 
     def _alloc_calendar(self):
